@@ -3,8 +3,9 @@
 //  - one-point hexes (Flanagan–Belytschko), material 24;
 // on square meshes from 10³ to 10⁶ elements, 1 and 2 threads, plus bytes of engine state per
 // element. Usage (see docs/fe.md):
-//   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [norej]
-// (norej: RunOptions::step_rejection = false, to measure the cost of the per-cycle snapshot)
+//   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej] [kinds=shell,hex]
+// (norej: RunOptions::step_rejection = false, to measure the cost of keeping the step undoable;
+// kinds: run only the shell or only the hex meshes)
 // Prints one CSV line per run: kind,elements,threads,cycles,ns_per_element_cycle (wall clock),
 // cpu_ns_per_element_cycle (process CPU time / threads: less sensitive to a shared machine's
 // load for one thread), bytes_per_element
@@ -74,8 +75,10 @@ int main(int argc, char** argv) {
   const double budget = argc > 2 ? std::atof(argv[2]) : 2e7;
   const std::string thr = argc > 3 ? argv[3] : "1,2";
   const bool rejection = !(argc > 4 && std::string(argv[4]) == "norej");
+  const std::string kinds = argc > 5 ? argv[5] : "shell,hex";
   std::printf("kind,elements,threads,cycles,ns_per_element_cycle,cpu_ns_per_element_cycle,bytes_per_element\n");
   for (const char* kind : {"shell_mat19_nip5", "hex_mat24"}) {
+    if (kinds.find(std::string(kind).substr(0, std::string(kind).find('_'))) == std::string::npos) continue;
     for (double target : {1e3, 1e4, 1e5, 1e6}) {
       if (target > max_el * 1.0001) break;
       Model m;

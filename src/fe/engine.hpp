@@ -54,6 +54,11 @@ struct Block {
   double sec_area{0.0}, sec_iy{0.0}, sec_iz{0.0};
   std::vector<Index> orient;       ///< orientation node per beam (kNone → tracked frame)
   std::vector<double> e2;          ///< beams: 3 per element, local y axis (tracked)
+  /// Step rejection: the state at t_n of every array above that a pass changes and the next
+  /// pass reads (pts, back, hgq, thick, e_int, e_hg, aux, e2), kept by swapping, not copying
+  /// (see ElementPass); empty when step rejection is off.
+  std::vector<PointState> pts_prev;
+  std::vector<double> back_prev, hgq_prev, thick_prev, e_int_prev, e_hg_prev, aux_prev, e2_prev;
 };
 
 struct WallState {
@@ -104,6 +109,8 @@ struct Engine {
   // force slots
   std::int64_t nslots{0};
   std::vector<double> slot;               ///< 6 per slot (force xyz, moment xyz)
+  /// Step rejection (empty when off): x and the slots at t_n, kept by swapping with x / slot.
+  std::vector<double> x_prev, slot_prev;
   std::vector<std::int64_t> node_slot_ptr; ///< CSR node → slots
   std::vector<std::int64_t> node_slots;
   std::vector<Block> blocks;

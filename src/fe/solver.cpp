@@ -792,10 +792,99 @@ struct PassResult {
   std::size_t block{0}, elem{0};
 };
 
+/// The element arrays that a pass changes and the next pass reads, each with its twin that
+/// holds it at t_n for step rejection: f(current, twin).
+template <class F>
+void VisitUndoable(Block& b, F&& f) {
+  f(b.pts, b.pts_prev);
+  f(b.back, b.back_prev);
+  f(b.hgq, b.hgq_prev);
+  f(b.thick, b.thick_prev);
+  f(b.e_int, b.e_int_prev);
+  f(b.e_hg, b.e_hg_prev);
+  f(b.aux, b.aux_prev);
+  f(b.e2, b.e2_prev);
+}
+
+/// Allocates the twins (step rejection on; once, before the loop).
+void EnableUndo(Engine& eng) {
+  eng.x_prev = eng.x;
+  eng.slot_prev = eng.slot;
+  for (Block& b : eng.blocks) VisitUndoable(b, [](auto& cur, auto& prev) { prev = cur; });
+}
+
+/// Swaps the element arrays and the slots with their twins (rigid blocks keep theirs: their
+/// slots are zero in both). Before an undoable pass this keeps the state at t_n in the twins;
+/// after it, the same swap undoes the pass.
+void SwapUndoable(Engine& eng) {
+  eng.slot.swap(eng.slot_prev);
+  for (Block& b : eng.blocks)
+    if (!b.rigid) VisitUndoable(b, [](auto& cur, auto& prev) { cur.swap(prev); });
+}
+
+/// In an undoable pass, copies the state at t_n of a range of elements from the twins into the
+/// working arrays, which the kernels then update in place as in a plain pass (the same
+/// arithmetic, so the same bits). Ranges of kChunk elements: the copy is a few bulk moves of
+/// contiguous memory that leaves the data in cache for the kernels right after, so it costs about
+/// one extra read stream, not the full read-write copy of the state that a snapshot per step took.
+class ElementCarry {
+ public:
+  static constexpr std::int64_t kChunk = 64;
+  ElementCarry(Engine& eng, Block& b) : slot0_(b.slot0.data()) {
+    const std::size_t ne = b.elem.size();
+    np_ = ne > 0 ? b.pts.size() / ne : 0;
+    pc_ = b.pts.data();
+    pp_ = b.pts_prev.data();
+    ns_ = 6 * static_cast<std::size_t>(b.nodes_per_elem);
+    sc_ = eng.slot.data();
+    sp_ = eng.slot_prev.data();
+    auto add = [&](std::vector<double>& cur, std::vector<double>& prev) {
+      if (cur.empty() || ne == 0) return;
+      arrays_[static_cast<std::size_t>(n_++)] = {cur.data(), prev.data(), cur.size() / ne};
+    };
+    add(b.back, b.back_prev);
+    add(b.hgq, b.hgq_prev);
+    add(b.thick, b.thick_prev);
+    add(b.e_int, b.e_int_prev);
+    add(b.e_hg, b.e_hg_prev);
+    add(b.aux, b.aux_prev);
+    add(b.e2, b.e2_prev);
+  }
+  /// Elements [e0, e1) (a block's slots are consecutive: slot0[e] = slot0[0] + e·nodes).
+  void operator()(std::size_t e0, std::size_t e1) const {
+    if (e1 <= e0) return;
+    std::memcpy(pc_ + e0 * np_, pp_ + e0 * np_, (e1 - e0) * np_ * sizeof(PointState));
+    const std::size_t s0 = 6 * static_cast<std::size_t>(slot0_[e0]);
+    std::memcpy(sc_ + s0, sp_ + s0, (e1 - e0) * ns_ * sizeof(double));
+    for (int k = 0; k < n_; ++k) {
+      const Array& a = arrays_[static_cast<std::size_t>(k)];
+      std::memcpy(a.cur + e0 * a.n, a.prev + e0 * a.n, (e1 - e0) * a.n * sizeof(double));
+    }
+  }
+
+ private:
+  struct Array {
+    double* cur{nullptr};
+    const double* prev{nullptr};
+    std::size_t n{0};
+  };
+  const std::int64_t* slot0_;
+  std::size_t np_{0};
+  PointState* pc_{nullptr};
+  const PointState* pp_{nullptr};
+  std::size_t ns_{0};
+  double* sc_{nullptr};
+  const double* sp_{nullptr};
+  std::array<Array, 7> arrays_{};
+  int n_{0};
+};
+
 /// Element pass: every element's internal force and stable step, then the gather to nodes.
-PassResult ElementPass(Engine& eng, double dt) {
+/// `undoable`: the state at t_n stays in the twins (SwapUndoable undoes the pass).
+PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
   PassResult r;
   const double q1 = eng.model->controls.bulk_q1, q2 = eng.model->controls.bulk_q2;
+  if (undoable) SwapUndoable(eng);
   for (std::size_t bi = 0; bi < eng.blocks.size(); ++bi) {
     Block& b = eng.blocks[bi];
     if (b.rigid) continue;  // slots stay zero; the body moves as a whole
@@ -803,18 +892,25 @@ PassResult ElementPass(Engine& eng, double dt) {
     double dtmin = 1e300;
     std::int64_t bad = ne;
     int err = 0;
+    const ElementCarry carry(eng, b);
+    constexpr std::int64_t kChunk = ElementCarry::kChunk;
+    const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) reduction(min : dtmin, bad) if (ne > kMinParallel)
-    for (std::int64_t e = 0; e < ne; ++e) {
-      ElemStatus st;
-      const std::size_t ue = static_cast<std::size_t>(e);
-      switch (b.kind) {
-        case BlockKind::kHex: st = HexUpdate(eng, b, ue, dt, q1, q2); break;
-        case BlockKind::kShell: st = ShellUpdate(eng, b, ue, dt); break;
-        case BlockKind::kDiscrete: st = DiscreteUpdate(eng, b, ue, dt); break;
-        case BlockKind::kBeam: st = BeamUpdate(eng, b, ue, dt); break;
+    for (std::int64_t c = 0; c < nchunks; ++c) {
+      const std::int64_t e0 = c * kChunk, e1 = std::min(ne, e0 + kChunk);
+      if (undoable) carry(static_cast<std::size_t>(e0), static_cast<std::size_t>(e1));
+      for (std::int64_t e = e0; e < e1; ++e) {
+        ElemStatus st;
+        const std::size_t ue = static_cast<std::size_t>(e);
+        switch (b.kind) {
+          case BlockKind::kHex: st = HexUpdate(eng, b, ue, dt, q1, q2); break;
+          case BlockKind::kShell: st = ShellUpdate(eng, b, ue, dt); break;
+          case BlockKind::kDiscrete: st = DiscreteUpdate(eng, b, ue, dt); break;
+          case BlockKind::kBeam: st = BeamUpdate(eng, b, ue, dt); break;
+        }
+        dtmin = std::min(dtmin, st.dt);
+        if (st.error != 0) bad = std::min(bad, e);
       }
-      dtmin = std::min(dtmin, st.dt);
-      if (st.error != 0) bad = std::min(bad, e);
     }
     if (bad < ne && r.error == 0) {
       // re-evaluate the first failing element's error code serially (deterministic)
@@ -1005,23 +1101,19 @@ namespace {
 constexpr std::uint64_t kCheckpointMagic = 0x31504b4345464655ULL;  // "UFFECKP1"
 
 /// Visits every piece of engine state that evolves in time (checkpoint/restart).
-/// `all` false: only what a step changes and the next step reads (the step-rejection snapshot:
-/// forces are recomputed by the pass; masses, V₀ and mass factors are constant in the loop).
 template <class F>
-void VisitState(Engine& eng, F&& f, bool all = true) {
+void VisitState(Engine& eng, F&& f) {
   f(eng.x);
   f(eng.v);
   f(eng.a);
   f(eng.w);
   f(eng.alpha);
   f(eng.slot);  // the element forces of the last step: the next step's energy needs them
-  if (all) {
-    f(eng.fint);
-    f(eng.mint);
-    f(eng.fext);
-    f(eng.mext);
-    f(eng.mass);
-  }
+  f(eng.fint);
+  f(eng.mint);
+  f(eng.fext);
+  f(eng.mext);
+  f(eng.mass);
   for (RigidBody& rb : eng.bodies) {
     f(rb.state);
     f(rb.vlast);
@@ -1033,37 +1125,25 @@ void VisitState(Engine& eng, F&& f, bool all = true) {
     f(b.thick);
     f(b.e_int);
     f(b.e_hg);
-    if (all) {
-      f(b.mass_factor);
-      f(b.vol);
-    }
+    f(b.mass_factor);
+    f(b.vol);
     f(b.aux);
     f(b.e2);
   }
 }
 
-/// State at the start of a step, for step rejection (buffers are reused: no allocation after
-/// the first step).
+/// The small part of the state at the start of a step that step rejection restores by copy
+/// (the element state, the slots and x are kept by swapping with their twins: SwapUndoable).
 struct Snapshot {
-  std::vector<std::vector<double>> dv;
-  std::vector<std::vector<PointState>> pv;
+  std::vector<double> bodies;  ///< the rigid bodies' states (positions move before the pass)
   std::vector<double> walls;
   double t{0}, w_ext{0}, e_rw{0};
   long cycle{0};
 };
 
-void SaveSnapshot(Engine& eng, Snapshot& s) {
-  std::size_t id = 0, ip = 0;
-  VisitState(eng, [&](auto& vec) {
-    using T = typename std::decay_t<decltype(vec)>::value_type;
-    if constexpr (std::is_same_v<T, double>) {
-      if (s.dv.size() <= id) s.dv.emplace_back();
-      s.dv[id++].assign(vec.begin(), vec.end());
-    } else {
-      if (s.pv.size() <= ip) s.pv.emplace_back();
-      s.pv[ip++].assign(vec.begin(), vec.end());
-    }
-  }, false);
+void SaveSnapshot(const Engine& eng, Snapshot& s) {
+  s.bodies.clear();  // capacity kept: no allocation after the first step
+  for (const RigidBody& rb : eng.bodies) s.bodies.insert(s.bodies.end(), rb.state.begin(), rb.state.end());
   s.walls.resize(2 * eng.walls.size());
   for (std::size_t k = 0; k < eng.walls.size(); ++k) {
     s.walls[2 * k] = eng.walls[k].s;
@@ -1075,18 +1155,16 @@ void SaveSnapshot(Engine& eng, Snapshot& s) {
   s.cycle = eng.cycle;
 }
 
-void RestoreSnapshot(Engine& eng, const Snapshot& s) {
-  std::size_t id = 0, ip = 0;
-  VisitState(eng, [&](auto& vec) {
-    using T = typename std::decay_t<decltype(vec)>::value_type;
-    if constexpr (std::is_same_v<T, double>) {
-      std::copy(s.dv[id].begin(), s.dv[id].end(), vec.begin());
-      ++id;
-    } else {
-      std::copy(s.pv[ip].begin(), s.pv[ip].end(), vec.begin());
-      ++ip;
-    }
-  }, false);
+/// Takes the engine back to the start of the step: swaps back x, the slots and the element
+/// state, copies the rest from the snapshot. v, a and the external forces were not changed yet.
+void UndoStep(Engine& eng, const Snapshot& s) {
+  eng.x.swap(eng.x_prev);
+  SwapUndoable(eng);
+  std::size_t k0 = 0;
+  for (RigidBody& rb : eng.bodies) {
+    std::copy_n(s.bodies.begin() + static_cast<std::ptrdiff_t>(k0), rb.state.size(), rb.state.begin());
+    k0 += rb.state.size();
+  }
   for (std::size_t k = 0; k < eng.walls.size(); ++k) {
     eng.walls[k].s = s.walls[2 * k];
     eng.walls[k].v = s.walls[2 * k + 1];
@@ -1174,8 +1252,10 @@ double KineticEnergy(const Engine& eng, double half) {
 
 std::size_t Bytes(Engine& eng) {
   std::size_t b = 0;
-  VisitState(eng, [&](auto& vec) { b += vec.capacity() * sizeof(vec[0]); });
-  b += (eng.x0.capacity() + eng.rot_inertia.capacity() + eng.mass0.capacity() + eng.slot.capacity()) * sizeof(double);
+  VisitState(eng, [&](auto& vec) { b += vec.capacity() * sizeof(vec[0]); });  // slots included
+  b += (eng.x0.capacity() + eng.rot_inertia.capacity() + eng.mass0.capacity()) * sizeof(double);
+  b += (eng.x_prev.capacity() + eng.slot_prev.capacity()) * sizeof(double);  // step-rejection twins
+  for (Block& bl : eng.blocks) VisitUndoable(bl, [&](auto&, auto& prev) { b += prev.capacity() * sizeof(prev[0]); });
   b += eng.fixed.capacity() + eng.node_part.capacity() * sizeof(Index);
   b += (eng.node_slot_ptr.capacity() + eng.node_slots.capacity()) * sizeof(std::int64_t);
   for (const Block& bl : eng.blocks)
@@ -1244,7 +1324,6 @@ RunResult Run(const Model& m, const RunOptions& o) {
   Termination term = Termination::kEndTime;
   std::string message;
   auto loop0 = Clock::now();
-  std::size_t snapshot_bytes = 0;
   auto fail_message = [&](const PassResult& pr, double t) {
     const Block& b = eng.blocks[pr.block];
     std::ostringstream os;
@@ -1486,7 +1565,11 @@ RunResult Run(const Model& m, const RunOptions& o) {
     }
     auto last_progress = Clock::now();
     Snapshot snap;
-    if (o.step_rejection) SaveSnapshot(eng, snap);  // allocate the snapshot before the loop
+    const bool undo = o.step_rejection;
+    if (undo) {  // allocate the twins and the snapshot before the loop
+      EnableUndo(eng);
+      SaveSnapshot(eng, snap);
+    }
     int retries = 0;
     loop0 = Clock::now();
     const std::clock_t cpu0 = std::clock();
@@ -1500,36 +1583,27 @@ RunResult Run(const Model& m, const RunOptions& o) {
         term = Termination::kEndCycle;
         break;
       }
-      if (o.step_rejection) SaveSnapshot(eng, snap);
-      // x_{n+1} = x_n + Δt v_{n+½}
+      if (undo) SaveSnapshot(eng, snap);
+      // x_{n+1} = x_n + Δt v_{n+½} (undoable: into the twin's buffer, x_n stays in x_prev)
       const std::int64_t n3 = static_cast<std::int64_t>(3 * eng.nn);
+      if (undo) eng.x.swap(eng.x_prev);
       double* xp = eng.x.data();
+      const double* xq = undo ? eng.x_prev.data() : eng.x.data();
       const double* vp = eng.v.data();
 #pragma omp parallel for schedule(static) if (n3 > 3 * kMinParallel)
-      for (std::int64_t i = 0; i < n3; ++i) xp[i] += dt * vp[i];
+      for (std::int64_t i = 0; i < n3; ++i) xp[i] = xq[i] + dt * vp[i];
       RigidPositions(eng, dt);
       for (WallState& w : eng.walls)
         if (w.moving) w.s += dt * w.v;
       eng.w_ext += 0.5 * dt * ExternalPower(eng);
       eng.t += dt;
       ++eng.cycle;
-      pr = ElementPass(eng, dt);
-      ExternalForces(eng, eng.t);
-      eng.w_ext += 0.5 * dt * ExternalPower(eng);
-      Accelerations(eng);
-      if (pr.error != 0) {
-        term = pr.error == 1 ? Termination::kNegativeVolume : Termination::kNotFinite;
-        message = fail_message(pr, eng.t);
-        sample(0.5 * dt, dt);
-        break;
-      }
-      double dt_new = ct.tssfac * pr.dt_crit;
-      if (ct.dt_max > 0.0) dt_new = std::min(dt_new, ct.dt_max);
-      if (!(dt_new < 1e299)) dt_new = dt;
-      if (o.step_rejection && pr.dt_crit < dt * (1.0 - 1e-12) && retries < 3) {
+      pr = ElementPass(eng, dt, undo);
+      if (undo && pr.error == 0 && pr.dt_crit < dt * (1.0 - 1e-12) && retries < 3) {
         // The stable limit at the end of the step is below the step just taken: go back to
-        // t_n and retake the step with Δt = TSSFAC·Δt_crit, re-centring v_{n+½} on it.
-        RestoreSnapshot(eng, snap);
+        // t_n and retake the step with Δt = TSSFAC·Δt_crit, re-centring v_{n+½} on it (a_n:
+        // the accelerations and external forces are not updated before this check).
+        UndoStep(eng, snap);
         const double dt_retry = ct.tssfac * pr.dt_crit;
         const double corr = 0.5 * (dt_retry - dt);
         for (std::size_t i = 0; i < 3 * eng.nn; ++i) {
@@ -1542,6 +1616,18 @@ RunResult Run(const Model& m, const RunOptions& o) {
         continue;
       }
       retries = 0;
+      ExternalForces(eng, eng.t);
+      eng.w_ext += 0.5 * dt * ExternalPower(eng);
+      Accelerations(eng);
+      if (pr.error != 0) {
+        term = pr.error == 1 ? Termination::kNegativeVolume : Termination::kNotFinite;
+        message = fail_message(pr, eng.t);
+        sample(0.5 * dt, dt);
+        break;
+      }
+      double dt_new = ct.tssfac * pr.dt_crit;
+      if (ct.dt_max > 0.0) dt_new = std::min(dt_new, ct.dt_max);
+      if (!(dt_new < 1e299)) dt_new = dt;
       if (ct.dt_min_ratio > 0.0 && dt_new < ct.dt_min_ratio * eng.dt0 && eng.t < t_end - t_eps) {
         term = Termination::kMinTimestep;
         std::ostringstream os;
@@ -1617,8 +1703,6 @@ RunResult Run(const Model& m, const RunOptions& o) {
     if (progress) std::fprintf(stderr, "\n");
     res.summary.loop_time_s = std::chrono::duration<double>(Clock::now() - loop0).count();
     res.summary.loop_cpu_time_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-    for (const auto& v : snap.dv) snapshot_bytes += v.capacity() * sizeof(double);
-    for (const auto& v : snap.pv) snapshot_bytes += v.capacity() * sizeof(PointState);
   }
   if (!o.checkpoint_path.empty() && term == Termination::kEndTime && o.checkpoint_every_s <= 0.0)
     WriteCheckpoint(eng, o.checkpoint_path, scalars());
@@ -1637,7 +1721,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
     S.internal_energy_final = res.energies.internal.back();
     S.kinetic_energy_final = res.energies.kinetic.back();
   }
-  S.bytes_state = Bytes(eng) + snapshot_bytes;
+  S.bytes_state = Bytes(eng);
   FinalState& F = res.final_state;
   F.displacement.resize(eng.nn);
   F.velocity.resize(eng.nn);
