@@ -341,15 +341,22 @@ ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
   double nxx = 0, nyy = 0, nxy = 0, mxx = 0, myy = 0, mxy = 0, qx = 0, qy = 0;
   double dzz = 0.0;
   const int nip = b.nip;
+  // loop invariants in locals: the point updates write through references the compiler must
+  // otherwise assume alias t, the section data and the block's arrays (same values, same bits)
+  const double t_n = t;
+  const double* gz = b.gauss_z.data();
+  const double* gw = b.gauss_w.data();
+  PointState* pts = &b.pts[e * static_cast<std::size_t>(nip)];
+  double* back = b.back.empty() ? nullptr : &b.back[6 * e * static_cast<std::size_t>(nip)];
+  const double de_yz = 0.5 * b.shear_factor * gyz * dt, de_zx = 0.5 * b.shear_factor * gxz * dt;
   for (int k = 0; k < nip; ++k) {
-    const double z = 0.5 * t * b.gauss_z[static_cast<std::size_t>(k)];
-    const double wz = 0.5 * t * b.gauss_w[static_cast<std::size_t>(k)];
-    PointState& ps = b.pts[e * static_cast<std::size_t>(nip) + static_cast<std::size_t>(k)];
+    const std::size_t uk = static_cast<std::size_t>(k);
+    const double z = 0.5 * t_n * gz[uk];
+    const double wz = 0.5 * t_n * gw[uk];
+    PointState& ps = pts[uk];
     if (dt > 0.0) {
-      double de[6] = {(dmx + z * kx) * dt, (dmy + z * ky) * dt, 0.0, 0.5 * (dmxy2 + z * kxy2) * dt,
-                      0.5 * b.shear_factor * gyz * dt, 0.5 * b.shear_factor * gxz * dt};
-      double* bk = b.back.empty() ? nullptr : &b.back[6 * (e * static_cast<std::size_t>(nip) + static_cast<std::size_t>(k))];
-      UpdateStressPlane(mp, ps, bk, de, dt);
+      double de[6] = {(dmx + z * kx) * dt, (dmy + z * ky) * dt, 0.0, 0.5 * (dmxy2 + z * kxy2) * dt, de_yz, de_zx};
+      UpdateStressPlane(mp, ps, back ? back + 6 * uk : nullptr, de, dt);
       dzz += wz * de[2];
     }
     nxx += wz * ps.s[0];

@@ -56,6 +56,7 @@ MatParams MakeMatParams(const Model& m, const Material& mat, Curve* table) {
     }
     p.yield_floor = std::max(0.0, 0.999 * lo);
   }
+  p.yield_floor_sq = p.yield_floor * p.yield_floor * (1.0 - 1e-12);
   return p;
 }
 

@@ -35,6 +35,9 @@ struct MatParams {
   /// A lower bound of σ_y over all ε̄ᵖ ≥ 0 and rates (0 = unknown): points below it skip the
   /// yield-stress evaluation.
   double yield_floor{0.0};
+  /// yield_floor² (1 − 10⁻¹²): q² = 3/2 ξ:ξ below it ⇒ q < yield_floor after rounding, so the
+  /// fast elastic exit needs no square root and exits only where the q test would.
+  double yield_floor_sq{0.0};
   [[nodiscard]] bool plastic() const {
     return type == MaterialType::kPlasticKinematic || type == MaterialType::kStrainRatePlasticity ||
            type == MaterialType::kPiecewiseLinear;
@@ -127,6 +130,10 @@ inline void UpdateStress3D(const MatParams& p, PointState& st, double* back, con
     for (int i = 0; i < 6; ++i) xi[i] -= back[i];
   const double j2x2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2] +
                       2.0 * (xi[3] * xi[3] + xi[4] * xi[4] + xi[5] * xi[5]);
+  if (1.5 * j2x2 < p.yield_floor_sq) {  // certainly elastic (no square root)
+    st.rate = rate_total;
+    return;
+  }
   const double q = std::sqrt(1.5 * j2x2);
   if (q < p.yield_floor) {  // certainly elastic
     st.rate = rate_total;
