@@ -38,7 +38,7 @@ struct Block {
   std::vector<std::int64_t> slot0; ///< first force slot of each element
   std::vector<PointState> pts;     ///< ne × npts
   std::vector<double> back;        ///< ne × npts × 6 (003 kinematic) or empty
-  std::vector<double> hgq;         ///< stiffness hourglass generalised forces: hex 12, shell 5 per element
+  std::vector<double> hgq;         ///< last step's hourglass generalised forces (both forms): hex 12, shell 5 per element
   std::vector<double> thick;       ///< shells: current thickness
   std::vector<double> e_int, e_hg; ///< per element cumulative internal / hourglass energy
   std::vector<double> mass_factor; ///< density scale by mass scaling (empty when off)
@@ -72,6 +72,7 @@ struct WallState {
   bool finite{false};
   double len_l{0}, len_m{0};
   double tol{0.0};  ///< penetration beyond which a node counts as behind the wall (1e-6 × model size)
+  double pending{0.0};  ///< work of the last step's impulses still to be booked (RigidWalls)
 };
 
 /// A *MAT_RIGID part as one rigid body: nodal masses lumped as usual, body mass, centre and
@@ -119,6 +120,7 @@ struct Engine {
   double w_ext{0.0}, e_rw{0.0}, e0{0.0}, added_mass{0.0}, e_discrete{0.0};
   // per-node part (for matsum), first part that uses the node
   std::vector<Index> node_part;
+  std::vector<std::uint8_t> rigid_node;  ///< 1 for nodes of rigid bodies (empty: none)
 };
 
 }  // namespace underride::fe::detail

@@ -224,26 +224,29 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
     for (int al = 0; al < 4; ++al)
       for (int I = 0; I < 8; ++I)
         for (int i = 0; i < 3; ++i) qd[al][i] += V[I][i] * gam[al][I];
+    // hq holds the generalised hourglass forces of the last step (stiffness: the accumulated
+    // resistance; viscous: a_h q̇ of the last step), so that the hourglass work is booked with the
+    // same trapezoidal rule as the element's nodal force work below: ΔE_hg = ½(Q_n + Q_{n+1})·q̇ Δt.
     double Q[4][3];
+    double* hq = &b.hgq[12 * e];
+    double pw = 0.0;
     if (b.hg.stiffness()) {
       double bb = 0.0;
       for (const auto& row : B)
         for (double v : row) bb += v * v;
       const double cs = b.hg.qm * mp.M() * vol * bb / 3.0;
-      double* hq = &b.hgq[12 * e];
       for (int al = 0; al < 4; ++al)
-        for (int i = 0; i < 3; ++i) {
-          hq[3 * al + i] += dt * cs * qd[al][i];
-          Q[al][i] = hq[3 * al + i];
-        }
+        for (int i = 0; i < 3; ++i) Q[al][i] = hq[3 * al + i] + dt * cs * qd[al][i];
     } else {
       const double cv = b.hg.qm * rho * c * std::cbrt(vol * vol) / 4.0;
       for (int al = 0; al < 4; ++al)
         for (int i = 0; i < 3; ++i) Q[al][i] = cv * qd[al][i];
     }
-    double pw = 0.0;
     for (int al = 0; al < 4; ++al)
-      for (int i = 0; i < 3; ++i) pw += Q[al][i] * qd[al][i];
+      for (int i = 0; i < 3; ++i) {
+        pw += 0.5 * (hq[3 * al + i] + Q[al][i]) * qd[al][i];
+        hq[3 * al + i] = Q[al][i];
+      }
     b.e_hg[e] += dt * pw;
     for (int I = 0; I < 8; ++I)
       for (int i = 0; i < 3; ++i) {
@@ -394,16 +397,13 @@ ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
       qd[4] += gm[I] * vl[I][1];
     }
     double Q[5];
+    double* hq = &b.hgq[5 * e];  // last step's generalised forces (see HexUpdate)
     if (b.hg.stiffness()) {
       const double cb = b.hg.qm * mp.E * t * t * t * A * bb / 192.0;
       const double cz = b.hg.qm * b.shear_factor * mp.G * t * t * t * bb / 12.0;
       const double cm = b.hg.qm * mp.E * t * A * bb / 8.0;
       const double cf[5] = {cb, cb, cz, cm, cm};
-      double* hq = &b.hgq[5 * e];
-      for (int j = 0; j < 5; ++j) {
-        hq[j] += dt * cf[j] * qd[j];
-        Q[j] = hq[j];
-      }
+      for (int j = 0; j < 5; ++j) Q[j] = hq[j] + dt * cf[j] * qd[j];
     } else {
       // QM/8 of the critical damping of the element-scale mode (as FB's a_h = QM ρ c V^{2/3}/4
       // is for solids): membrane/warping k ~ E t, m ~ ρ t A; bending k ~ E t³, I ~ ρ t A r²
@@ -415,7 +415,10 @@ ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
       for (int j = 0; j < 5; ++j) Q[j] = cf[j] * qd[j];
     }
     double pw = 0.0;
-    for (int j = 0; j < 5; ++j) pw += Q[j] * qd[j];
+    for (int j = 0; j < 5; ++j) {
+      pw += 0.5 * (hq[j] + Q[j]) * qd[j];
+      hq[j] = Q[j];
+    }
     b.e_hg[e] += dt * pw;
     for (int I = 0; I < 4; ++I) {
       Ml[I][0] += Q[0] * gm[I];

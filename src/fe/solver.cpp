@@ -321,7 +321,7 @@ void Setup(Engine& eng, const Model& m) {
       }
       b.pts.assign(ne * static_cast<std::size_t>(b.npts), PointState{});
       if (b.mat.kinematic()) b.back.assign(6 * ne * static_cast<std::size_t>(b.npts), 0.0);
-      if (b.hg.stiffness()) b.hgq.assign((kind == 0 ? 12 : 5) * ne, 0.0);
+      if ((kind == 0 || kind == 1) && b.hg.active()) b.hgq.assign((kind == 0 ? 12 : 5) * ne, 0.0);
       b.e_int.assign(ne, 0.0);
       b.e_hg.assign(ne, 0.0);
       b.vol.assign(ne, 0.0);
@@ -512,6 +512,8 @@ void Setup(Engine& eng, const Model& m) {
           }
     std::sort(rb.nodes.begin(), rb.nodes.end());
     if (rb.nodes.empty()) continue;
+    if (eng.rigid_node.empty()) eng.rigid_node.assign(nn, 0);
+    for (Index n : rb.nodes) eng.rigid_node[static_cast<std::size_t>(n)] = 1;
     double xc[3] = {0, 0, 0};
     for (Index n : rb.nodes) {
       const std::size_t i = static_cast<std::size_t>(n);
@@ -899,16 +901,20 @@ void Accelerations(Engine& eng) {
 
 /// Kinematic rigid-wall constraint on v_{n+3/2} (nodes may not cross the plane during the next
 /// step dt). Moving wall: momentum exchange along the normal solved for the contacting set.
-/// Energy removed by the impulses is added to eng.e_rw.
+/// Energy removed by the impulses is added to eng.e_rw, booked against the kinetic energy the
+/// central difference conserves, T_{n+1} = ½ m v_{n+½}·v_{n+3/2} (see Kinematics): an impulse
+/// m Δv applied to v_{n+3/2} enters T_{n+1} = ½ m v_{n+½}·v_{n+3/2} as ½ m Δv·v_{n+½} (booked
+/// now) and T_{n+2} = ½ m v_{n+3/2}·v_{n+5/2} − … as ½ m Δv·v_{n+3/2} with the corrected v_{n+3/2}
+/// (booked at the next call from WallState::pending), in all m Δv·½(v_{n+½} + v_{n+3/2}).
 void RigidWalls(Engine& eng, double dt, double dt_avg) {
   for (WallState& ws : eng.walls) {
     ws.impulse = {0, 0, 0};
     const double* n = ws.n.data();
     // pass 1: contacting set with the predicted wall motion
-    static thread_local std::vector<std::pair<Index, double>> contact;  // node, c_i = −g/dt
+    static thread_local std::vector<std::pair<Index, double>> contact;  // index into ws.nodes, c_i = −g/dt
     contact.clear();
-    for (Index nd : ws.nodes) {
-      const std::size_t i = static_cast<std::size_t>(nd);
+    for (std::size_t j = 0; j < ws.nodes.size(); ++j) {
+      const std::size_t i = static_cast<std::size_t>(ws.nodes[j]);
       if (eng.fixed[6 * i] && eng.fixed[6 * i + 1] && eng.fixed[6 * i + 2]) continue;
       double g = 0.0, vn = 0.0;
       for (std::size_t k = 0; k < 3; ++k) {
@@ -926,7 +932,7 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
         }
         if (pl < 0.0 || pl > ws.len_l || pm < 0.0 || pm > ws.len_m) continue;
       }
-      contact.emplace_back(nd, -std::max(g, 0.0) / dt);
+      contact.emplace_back(static_cast<Index>(j), -std::max(g, 0.0) / dt);
     }
     // Moving wall: V' = (M V + Σ m_i (v_i − c_i)) / (M + Σ m_i) over the nodes it pushes; a
     // node the solved wall would have to pull (v_i > V' + c_i) is released and V' re-solved.
@@ -934,8 +940,8 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
     if (ws.moving) {
       for (int it = 0; it < 8; ++it) {
         double sum_m = 0.0, sum_mv = 0.0;
-        for (const auto& [nd, ci] : contact) {
-          const std::size_t i = static_cast<std::size_t>(nd);
+        for (const auto& [j, ci] : contact) {
+          const std::size_t i = static_cast<std::size_t>(ws.nodes[static_cast<std::size_t>(j)]);
           const double vn = eng.v[3 * i] * n[0] + eng.v[3 * i + 1] * n[1] + eng.v[3 * i + 2] * n[2];
           sum_m += eng.mass[i];
           sum_mv += eng.mass[i] * (vn - ci);
@@ -943,24 +949,18 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
         V = (ws.mass * ws.v + sum_mv) / (ws.mass + sum_m);
         const std::size_t before = contact.size();
         std::erase_if(contact, [&](const std::pair<Index, double>& c) {
-          const std::size_t i = static_cast<std::size_t>(c.first);
+          const std::size_t i = static_cast<std::size_t>(ws.nodes[static_cast<std::size_t>(c.first)]);
           const double vn = eng.v[3 * i] * n[0] + eng.v[3 * i + 1] * n[1] + eng.v[3 * i + 2] * n[2];
           return vn > V + c.second;
         });
         if (contact.size() == before) break;
       }
     }
-    if (contact.empty()) {
-      ws.force = {0, 0, 0};
-      continue;
-    }
-    // Energy removed = −(work of the impulses along the velocity path): an impulse J on a node
-    // whose velocity goes from v_{n+½} (= predicted − Δt_avg a) to the corrected v does work
-    // J·(v_{n+½} + v)/2; a node resting on the wall (both zero) gives none.
-    double work = 0.0;
+    double work = ws.pending;  // second halves of the last step's impulses
+    double next = 0.0;         // this step's second halves
     Vec3 J{0, 0, 0};
-    for (const auto& [nd, ci] : contact) {
-      const std::size_t i = static_cast<std::size_t>(nd);
+    for (const auto& [j, ci] : contact) {
+      const std::size_t i = static_cast<std::size_t>(ws.nodes[static_cast<std::size_t>(j)]);
       double* v = &eng.v[3 * i];
       const double* a = &eng.a[3 * i];
       const double mi = eng.mass[i];
@@ -977,18 +977,26 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
       }
       for (std::size_t k = 0; k < 3; ++k) {
         if (eng.fixed[6 * i + k]) continue;
-        const double vold = v[k] - dt_avg * a[k];
+        const double vold = v[k] - dt_avg * a[k];  // v_{n+½}
         v[k] += dv[k];
         J[k] += mi * dv[k];
-        work += mi * dv[k] * 0.5 * (vold + v[k]);
+        work += 0.5 * mi * dv[k] * vold;
+        next += 0.5 * mi * dv[k] * v[k];
       }
     }
     if (ws.moving) {
       const double Jn = -(J[0] * n[0] + J[1] * n[1] + J[2] * n[2]);  // impulse on the wall along n
-      work += Jn * 0.5 * (ws.v + V);
-      ws.v = V;
+      const double V_new = contact.empty() ? ws.v : V;
+      work += 0.5 * Jn * ws.v;
+      next += 0.5 * Jn * V_new;
+      ws.v = V_new;
     }
+    ws.pending = next;
     eng.e_rw -= work;
+    if (contact.empty()) {
+      ws.force = {0, 0, 0};
+      continue;
+    }
     // force by the nodes on the wall = −(impulse on the nodes)/Δt
     for (std::size_t k = 0; k < 3; ++k) {
       ws.impulse[k] = -J[k];
@@ -1002,7 +1010,7 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
 namespace detail {
 namespace {
 
-constexpr std::uint64_t kCheckpointMagic = 0x31504b4345464655ULL;  // "UFFECKP1"
+constexpr std::uint64_t kCheckpointMagic = 0x32504b4345464655ULL;  // "UFFECKP2"
 
 /// Visits every piece of engine state that evolves in time (checkpoint/restart).
 /// `all` false: only what a step changes and the next step reads (the step-rejection snapshot:
@@ -1064,10 +1072,11 @@ void SaveSnapshot(Engine& eng, Snapshot& s) {
       s.pv[ip++].assign(vec.begin(), vec.end());
     }
   }, false);
-  s.walls.resize(2 * eng.walls.size());
+  s.walls.resize(3 * eng.walls.size());
   for (std::size_t k = 0; k < eng.walls.size(); ++k) {
-    s.walls[2 * k] = eng.walls[k].s;
-    s.walls[2 * k + 1] = eng.walls[k].v;
+    s.walls[3 * k] = eng.walls[k].s;
+    s.walls[3 * k + 1] = eng.walls[k].v;
+    s.walls[3 * k + 2] = eng.walls[k].pending;
   }
   s.t = eng.t;
   s.w_ext = eng.w_ext;
@@ -1088,8 +1097,9 @@ void RestoreSnapshot(Engine& eng, const Snapshot& s) {
     }
   }, false);
   for (std::size_t k = 0; k < eng.walls.size(); ++k) {
-    eng.walls[k].s = s.walls[2 * k];
-    eng.walls[k].v = s.walls[2 * k + 1];
+    eng.walls[k].s = s.walls[3 * k];
+    eng.walls[k].v = s.walls[3 * k + 1];
+    eng.walls[k].pending = s.walls[3 * k + 2];
   }
   eng.t = s.t;
   eng.w_ext = s.w_ext;
@@ -1098,7 +1108,8 @@ void RestoreSnapshot(Engine& eng, const Snapshot& s) {
 }
 
 struct Scalars {
-  double t, dt, dt0, w_ext, e_rw, e0, added_mass, next_sample, next_state, next_ckpt;
+  double t, dt, dt0, w_ext, e_rw, e0, added_mass, next_sample, next_state, next_ckpt, next_matsum, next_nodout,
+      next_rwforc;
   long cycle;
   std::uint64_t nn, nslots, nblocks;
 };
@@ -1111,6 +1122,7 @@ void WriteCheckpoint(Engine& eng, const std::string& path, const Scalars& sc) {
   for (const WallState& w : eng.walls) {
     os.write(reinterpret_cast<const char*>(&w.s), sizeof w.s);
     os.write(reinterpret_cast<const char*>(&w.v), sizeof w.v);
+    os.write(reinterpret_cast<const char*>(&w.pending), sizeof w.pending);
   }
   VisitState(eng, [&](auto& vec) {
     const std::uint64_t n = vec.size();
@@ -1135,6 +1147,7 @@ Scalars ReadCheckpoint(Engine& eng, const std::string& path) {
   for (WallState& w : eng.walls) {
     is.read(reinterpret_cast<char*>(&w.s), sizeof w.s);
     is.read(reinterpret_cast<char*>(&w.v), sizeof w.v);
+    is.read(reinterpret_cast<char*>(&w.pending), sizeof w.pending);
   }
   bool ok = true;
   VisitState(eng, [&](auto& vec) {
@@ -1155,20 +1168,66 @@ struct Energies {
 };
 
 /// Kinetic energy at integer time with v_{n+1} = v_{n+½} + ½ Δt_{n+½} a_{n+1}.
-double KineticEnergy(const Engine& eng, double half) {
-  double ke = 0.0;
-  for (std::size_t i = 0; i < eng.nn; ++i) {
-    double s = 0.0, r = 0.0;
-    for (std::size_t k = 0; k < 3; ++k) {
-      const double v = eng.v[3 * i + k] + half * eng.a[3 * i + k];
-      const double w = eng.w[3 * i + k] + half * eng.alpha[3 * i + k];
+/// Nodal velocities and accelerations at t_{n+1} for the outputs. Inside the loop the outputs
+/// are taken after the step's velocity update and constraints (rigid walls, rigid bodies), from
+/// v_{n+½} saved before it: v_{n+1} = ½(v_{n+½} + v_{n+3/2}), a_{n+1} = (v_{n+3/2} − v_{n+½})/Δt̄,
+/// and the kinetic energy is the one the central difference conserves,
+///   T_{n+1} = ½ Σ m v_{n+½}·v_{n+3/2}   (+ the same for rotations and moving walls):
+/// with a constant step, T_{n+1} − T_n = ½ m v_{n+½}·(v_{n+3/2} − v_{n−½}) = ½Δt (f_n + f_{n+1})·v_{n+½}
+/// exactly, the trapezoidal work that the elements book as internal energy, whatever the force
+/// law; so the energy ratio stays 1 through impacts that put energy into the mesh's highest
+/// modes, where ½ m v²_{n+1} errs by O((ωΔt)²) (≈ 80 % of the energy in a mode at TSSFAC 0.9).
+/// T equals ½ m v² to O(Δt²) for resolved motion; a node a rigid wall holds at rest has none.
+/// Nodes of rigid bodies count ½ m |v_{n+½} + ½Δt a_{n+1}|² with their nodal accelerations
+/// (their velocities are the body's, whose own update conserves the torque-free kinetic energy;
+/// the product form would read a spinning body's as T cos ωΔt).
+/// Before the update (t = 0, a failed step) the predictor v_{n+½} + half·a is used.
+struct Kinematics {
+  const Engine* eng{nullptr};
+  const double* vh{nullptr};      ///< v_{n+½} (null: predictor)
+  const double* wh{nullptr};      ///< ω_{n+½}
+  const double* wall_vh{nullptr}; ///< moving walls' velocity before the update
+  double half{0.0};               ///< predictor: v + half·a
+  double inv_dta{0.0};            ///< 1/Δt̄ of the update
+  const double* vr{nullptr};      ///< with vh: rigid-body nodes' v_{n+½} + ½Δt a_{n+1} (before the projection)
+  const double* wr{nullptr};
+  [[nodiscard]] double V(std::size_t j) const { return vh ? 0.5 * (vh[j] + eng->v[j]) : eng->v[j] + half * eng->a[j]; }
+  [[nodiscard]] double W(std::size_t j) const {
+    return wh ? 0.5 * (wh[j] + eng->w[j]) : eng->w[j] + half * eng->alpha[j];
+  }
+  [[nodiscard]] double A(std::size_t j) const { return vh ? (eng->v[j] - vh[j]) * inv_dta : eng->a[j]; }
+};
+
+/// ½ m v·v of node i (T of Kinematics)
+[[nodiscard]] inline double NodeKinetic(const Kinematics& kin, std::size_t i) {
+  const Engine& eng = *kin.eng;
+  double s = 0.0, r = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t j = 3 * i + k;
+    if (kin.vh) {
+      if (kin.vr && eng.rigid_node[i] != 0) {
+        s += kin.vr[j] * kin.vr[j];
+        r += kin.wr[j] * kin.wr[j];
+      } else {
+        s += kin.vh[j] * eng.v[j];
+        r += kin.wh[j] * eng.w[j];
+      }
+    } else {
+      const double v = kin.V(j), w = kin.W(j);
       s += v * v;
       r += w * w;
     }
-    ke += 0.5 * (eng.mass[i] * s + eng.rot_inertia[i] * r);
   }
-  for (const WallState& w : eng.walls)
-    if (w.moving) ke += 0.5 * w.mass * w.v * w.v;
+  return 0.5 * (eng.mass[i] * s + eng.rot_inertia[i] * r);
+}
+
+double KineticEnergy(const Kinematics& kin) {
+  const Engine& eng = *kin.eng;
+  double ke = 0.0;
+  for (std::size_t i = 0; i < eng.nn; ++i) ke += NodeKinetic(kin, i);
+  for (std::size_t k = 0; k < eng.walls.size(); ++k)
+    if (eng.walls[k].moving)
+      ke += 0.5 * eng.walls[k].mass * (kin.wall_vh ? kin.wall_vh[k] * eng.walls[k].v : eng.walls[k].v * eng.walls[k].v);
   return ke;
 }
 
@@ -1228,6 +1287,10 @@ RunResult Run(const Model& m, const RunOptions& o) {
   const double t_end = o.end_time > 0.0 ? o.end_time : m.controls.end_time;
   const long end_cycle = o.max_cycles > 0 ? o.max_cycles : m.controls.end_cycle;
   const double dt_glstat = m.output.glstat_dt > 0.0 ? m.output.glstat_dt : (t_end > 0.0 ? t_end / 1000.0 : 1e300);
+  // each history at its own *DATABASE_… interval; one not given follows glstat's
+  const double dt_matsum = m.output.matsum_dt > 0.0 ? m.output.matsum_dt : dt_glstat;
+  const double dt_nodout = m.output.nodout_dt > 0.0 ? m.output.nodout_dt : dt_glstat;
+  const double dt_rwforc = m.output.rwforc_dt > 0.0 ? m.output.rwforc_dt : dt_glstat;
   const double dt_states = m.output.states_dt;
   const bool files = !o.out_dir.empty();
   if (files) {
@@ -1307,7 +1370,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
   res.summary.dt_initial = dt;
   res.summary.dt_min = dt;
   res.summary.dt_max = dt;
-  double next_sample = 0.0, next_state = 0.0;
+  double next_sample = 0.0, next_state = 0.0, next_matsum = 0.0, next_nodout = 0.0, next_rwforc = 0.0;
   double next_ckpt = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
   bool restarted = false;
   if (!o.restart_from.empty()) {
@@ -1320,17 +1383,20 @@ RunResult Run(const Model& m, const RunOptions& o) {
     eng.e0 = sc.e0;
     eng.added_mass = sc.added_mass;
     next_sample = sc.next_sample;
+    next_matsum = sc.next_matsum;
+    next_nodout = sc.next_nodout;
+    next_rwforc = sc.next_rwforc;
     next_state = sc.next_state;
     next_ckpt = sc.next_ckpt;
     eng.cycle = sc.cycle;
     restarted = true;
   } else {
     RigidVelocities(eng, 0.0);  // initial velocities of rigid parts made rigid (by momentum)
-    eng.e0 = KineticEnergy(eng, 0.0);
+    eng.e0 = KineticEnergy(Kinematics{&eng});
   }
   auto scalars = [&]() {
-    return Scalars{eng.t, dt, eng.dt0, eng.w_ext, eng.e_rw, eng.e0, eng.added_mass, next_sample, next_state,
-                   next_ckpt, eng.cycle, eng.nn, static_cast<std::uint64_t>(eng.nslots), eng.blocks.size()};
+    return Scalars{eng.t,       dt,          eng.dt0,     eng.w_ext,   eng.e_rw,   eng.e0,   eng.added_mass,
+                   next_sample, next_state,  next_ckpt,   next_matsum, next_nodout, next_rwforc, eng.cycle, eng.nn, static_cast<std::uint64_t>(eng.nslots), eng.blocks.size()};
   };
 
   const auto& hist_nodes = m.output.history_nodes;
@@ -1345,22 +1411,27 @@ RunResult Run(const Model& m, const RunOptions& o) {
                                                      &res.energies.energy_ratio, &res.energies.added_mass, &res.energies.dt})
       c->reserve(n);
     const std::size_t np = m.parts.size(), nh = hist_nodes.size(), nw = m.rigid_walls.size();
-    if (n * np < 50'000'000)
+    auto count = [&](double dth) {
+      const double k = t_end > 0.0 && dth < 1e299 ? t_end / dth + 3.0 : 16.0;
+      return static_cast<std::size_t>(std::min(k, 1e6));
+    };
+    const std::size_t n_ms = count(dt_matsum), n_no = count(dt_nodout), n_rw = count(dt_rwforc);
+    if (n_ms * np < 50'000'000)
       for (auto* c : {&res.parts.time, &res.parts.part, &res.parts.kinetic, &res.parts.internal, &res.parts.hourglass,
                       &res.parts.mass, &res.parts.px, &res.parts.py, &res.parts.pz, &res.parts.vx, &res.parts.vy,
                       &res.parts.vz, &res.parts.dx, &res.parts.dy, &res.parts.dz, &res.parts.ax, &res.parts.ay,
                       &res.parts.az})
-        c->reserve(n * np);
-    if (n * nh < 50'000'000)
+        c->reserve(n_ms * np);
+    if (n_no * nh < 50'000'000)
       for (auto* c : {&res.nodes.time, &res.nodes.node, &res.nodes.dx, &res.nodes.dy, &res.nodes.dz, &res.nodes.vx,
                       &res.nodes.vy, &res.nodes.vz, &res.nodes.ax, &res.nodes.ay, &res.nodes.az})
-        c->reserve(n * nh);
+        c->reserve(n_no * nh);
     for (auto* c : {&res.walls.time, &res.walls.wall, &res.walls.fx, &res.walls.fy, &res.walls.fz, &res.walls.normal,
                     &res.walls.displacement, &res.walls.velocity})
-      c->reserve(n * nw);
+      c->reserve(n_rw * nw);
   }
-  auto sample = [&](double half, double dt_now) {
-    const double ke = KineticEnergy(eng, half);
+  auto sample_energies = [&](const Kinematics& kin, double dt_now) {
+    const double ke = KineticEnergy(kin);
     double ie = 0.0, hg = 0.0;
     for (const Block& b : eng.blocks) {
       for (double e : b.e_int) ie += e;
@@ -1382,6 +1453,10 @@ RunResult Run(const Model& m, const RunOptions& o) {
     E.dt.push_back(dt_now);
     res.summary.energy_ratio_min = std::min(res.summary.energy_ratio_min, ratio);
     res.summary.energy_ratio_max = std::max(res.summary.energy_ratio_max, ratio);
+    if (o.on_sample) o.on_sample(eng.t, eng.cycle);
+    return ratio;
+  };
+  auto sample_parts = [&](const Kinematics& kin) {
     // matsum: per part (work arrays allocated once, outside the loop)
     const std::size_t np = m.parts.size();
     for (auto* w : {&pk, &pi, &ph, &pm, &pp, &pd, &pa}) std::fill(w->begin(), w->end(), 0.0);
@@ -1396,15 +1471,12 @@ RunResult Run(const Model& m, const RunOptions& o) {
       const std::size_t up = static_cast<std::size_t>(p);
       const double mi = eng.mass[i];
       pm[up] += mi;
-      double s = 0.0;
       for (std::size_t k = 0; k < 3; ++k) {
-        const double v = eng.v[3 * i + k] + half * eng.a[3 * i + k];
-        s += v * v;
-        pp[3 * up + k] += mi * v;
+        pp[3 * up + k] += mi * kin.V(3 * i + k);
         pd[3 * up + k] += mi * (eng.x[3 * i + k] - eng.x0[3 * i + k]);
-        pa[3 * up + k] += mi * eng.a[3 * i + k];
+        pa[3 * up + k] += mi * kin.A(3 * i + k);
       }
-      pk[up] += 0.5 * mi * s;
+      pk[up] += NodeKinetic(kin, i);  // translational and rotational, as the global kinetic energy
     }
     PartHistory& P = res.parts;
     for (std::size_t p = 0; p < np; ++p) {
@@ -1428,6 +1500,8 @@ RunResult Run(const Model& m, const RunOptions& o) {
       P.ay.push_back(pa[3 * p + 1] * im);
       P.az.push_back(pa[3 * p + 2] * im);
     }
+  };
+  auto sample_nodes = [&](const Kinematics& kin) {
     NodeHistory& N = res.nodes;
     for (Index nd : hist_nodes) {
       const std::size_t i = static_cast<std::size_t>(nd);
@@ -1436,13 +1510,15 @@ RunResult Run(const Model& m, const RunOptions& o) {
       N.dx.push_back(eng.x[3 * i] - eng.x0[3 * i]);
       N.dy.push_back(eng.x[3 * i + 1] - eng.x0[3 * i + 1]);
       N.dz.push_back(eng.x[3 * i + 2] - eng.x0[3 * i + 2]);
-      N.vx.push_back(eng.v[3 * i] + half * eng.a[3 * i]);
-      N.vy.push_back(eng.v[3 * i + 1] + half * eng.a[3 * i + 1]);
-      N.vz.push_back(eng.v[3 * i + 2] + half * eng.a[3 * i + 2]);
-      N.ax.push_back(eng.a[3 * i]);
-      N.ay.push_back(eng.a[3 * i + 1]);
-      N.az.push_back(eng.a[3 * i + 2]);
+      N.vx.push_back(kin.V(3 * i));
+      N.vy.push_back(kin.V(3 * i + 1));
+      N.vz.push_back(kin.V(3 * i + 2));
+      N.ax.push_back(kin.A(3 * i));
+      N.ay.push_back(kin.A(3 * i + 1));
+      N.az.push_back(kin.A(3 * i + 2));
     }
+  };
+  auto sample_walls = [&]() {
     WallHistory& W = res.walls;
     for (std::size_t k = 0; k < eng.walls.size(); ++k) {
       const WallState& w = eng.walls[k];
@@ -1455,9 +1531,18 @@ RunResult Run(const Model& m, const RunOptions& o) {
       W.displacement.push_back(w.s);
       W.velocity.push_back(w.v);
     }
-    if (o.on_sample) o.on_sample(eng.t, eng.cycle);
-    return ratio;
   };
+  // every history at once, from the predictor (t = 0, a failed step)
+  auto sample_all = [&](double half, double dt_now) {
+    const Kinematics kin{&eng, nullptr, nullptr, nullptr, half, 0.0};
+    sample_parts(kin);
+    sample_nodes(kin);
+    sample_walls();
+    sample_energies(kin, dt_now);
+  };
+  // v_{n+½} of this step, saved when a history is due (allocated once)
+  std::vector<double> vh(3 * eng.nn), wh(3 * eng.nn), wall_vh(eng.walls.size());
+  std::vector<double> vr(eng.rigid_node.empty() ? 0 : 3 * eng.nn), wr(vr.size());
   auto write_state = [&]() {
     if (!files || !o.write_states) return;
     char name[64];
@@ -1468,8 +1553,11 @@ RunResult Run(const Model& m, const RunOptions& o) {
 
   if (term == Termination::kEndTime) {
     if (!restarted) {
-      sample(0.0, dt);
+      sample_all(0.0, dt);
       next_sample = dt_glstat;
+      next_matsum = dt_matsum;
+      next_nodout = dt_nodout;
+      next_rwforc = dt_rwforc;
       if (dt_states > 0.0) {
         write_state();
         next_state = dt_states;
@@ -1520,7 +1608,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
       if (pr.error != 0) {
         term = pr.error == 1 ? Termination::kNegativeVolume : Termination::kNotFinite;
         message = fail_message(pr, eng.t);
-        sample(0.5 * dt, dt);
+        sample_all(0.5 * dt, dt);
         break;
       }
       double dt_new = ct.tssfac * pr.dt_crit;
@@ -1547,37 +1635,26 @@ RunResult Run(const Model& m, const RunOptions& o) {
         std::ostringstream os;
         os << "time step " << dt_new << " fell below DTMIN*dt0 = " << ct.dt_min_ratio * eng.dt0 << " at t = " << eng.t;
         message = os.str();
-        sample(0.5 * dt, dt);
+        sample_all(0.5 * dt, dt);
         break;
       }
       res.summary.dt_min = std::min(res.summary.dt_min, dt);
       res.summary.dt_max = std::max(res.summary.dt_max, dt);
-      if (eng.t >= next_sample - t_eps || (t_end > 0.0 && eng.t >= t_end - t_eps)) {
-        const double ratio = sample(0.5 * dt, dt);
-        while (next_sample <= eng.t + t_eps) next_sample += dt_glstat;
-        if (!std::isfinite(ratio)) {
-          term = Termination::kNotFinite;
-          message = "energy is not finite at t = " + std::to_string(eng.t);
-          break;
-        }
-        if (o.energy_ratio_tolerance > 0.0 && std::abs(ratio - 1.0) > o.energy_ratio_tolerance) {
-          term = Termination::kEnergyDrift;
-          std::ostringstream os;
-          os << "energy ratio " << ratio << " outside 1 +/- " << o.energy_ratio_tolerance << " at t = " << eng.t
-             << " (cycle " << eng.cycle << ")" << DriftCulprit(m, res.parts);
-          message = os.str();
-          break;
-        }
-        if (ct.end_energy_change > 0.0 && std::abs(ratio - 1.0) > ct.end_energy_change) {
-          term = Termination::kEnergyDrift;
-          message = "energy change beyond ENDENG at t = " + std::to_string(eng.t) + DriftCulprit(m, res.parts);
-          break;
-        }
-        if (ct.end_mass_change > 0.0 && res.summary.physical_mass > 0.0 &&
-            eng.added_mass / res.summary.physical_mass > ct.end_mass_change) {
-          term = Termination::kMassChange;
-          message = "added mass beyond ENDMAS at t = " + std::to_string(eng.t);
-          break;
+      // histories due at t_{n+1}: v_{n+½} is saved here, the samples are taken after the
+      // velocity update and the constraints (Kinematics)
+      const bool at_end = t_end > 0.0 && eng.t >= t_end - t_eps;
+      const bool due_glstat = at_end || eng.t >= next_sample - t_eps;
+      const bool due_matsum = at_end || eng.t >= next_matsum - t_eps;
+      const bool due_nodout = at_end || eng.t >= next_nodout - t_eps;
+      const bool due_rwforc = at_end || eng.t >= next_rwforc - t_eps;
+      const bool due = due_glstat || due_matsum || due_nodout || due_rwforc;
+      if (due) {
+        std::copy(eng.v.begin(), eng.v.end(), vh.begin());
+        std::copy(eng.w.begin(), eng.w.end(), wh.begin());
+        for (std::size_t k = 0; k < eng.walls.size(); ++k) wall_vh[k] = eng.walls[k].v;
+        for (std::size_t j = 0; j < vr.size(); ++j) {
+          vr[j] = eng.v[j] + 0.5 * dt * eng.a[j];
+          wr[j] = eng.w[j] + 0.5 * dt * eng.alpha[j];
         }
       }
       if (eng.t >= next_state - t_eps) {
@@ -1597,6 +1674,50 @@ RunResult Run(const Model& m, const RunOptions& o) {
       }
       RigidWalls(eng, dt_new, dta);
       RigidVelocities(eng, dta);
+      if (due) {
+        const Kinematics kin{&eng,     vh.data(), wh.data(), wall_vh.data(), 0.0, 1.0 / dta,
+                             vr.empty() ? nullptr : vr.data(), vr.empty() ? nullptr : wr.data()};
+        if (due_matsum) {
+          sample_parts(kin);
+          while (next_matsum <= eng.t + t_eps) next_matsum += dt_matsum;
+        }
+        if (due_nodout) {
+          sample_nodes(kin);
+          while (next_nodout <= eng.t + t_eps) next_nodout += dt_nodout;
+        }
+        if (due_rwforc) {
+          sample_walls();
+          while (next_rwforc <= eng.t + t_eps) next_rwforc += dt_rwforc;
+        }
+        if (due_glstat) {
+          const double ratio = sample_energies(kin, dt);
+          while (next_sample <= eng.t + t_eps) next_sample += dt_glstat;
+          if (!std::isfinite(ratio)) {
+            term = Termination::kNotFinite;
+            message = "energy is not finite at t = " + std::to_string(eng.t);
+            break;
+          }
+          if (o.energy_ratio_tolerance > 0.0 && std::abs(ratio - 1.0) > o.energy_ratio_tolerance) {
+            term = Termination::kEnergyDrift;
+            std::ostringstream os;
+            os << "energy ratio " << ratio << " outside 1 +/- " << o.energy_ratio_tolerance << " at t = " << eng.t
+               << " (cycle " << eng.cycle << ")" << DriftCulprit(m, res.parts);
+            message = os.str();
+            break;
+          }
+          if (ct.end_energy_change > 0.0 && std::abs(ratio - 1.0) > ct.end_energy_change) {
+            term = Termination::kEnergyDrift;
+            message = "energy change beyond ENDENG at t = " + std::to_string(eng.t) + DriftCulprit(m, res.parts);
+            break;
+          }
+          if (ct.end_mass_change > 0.0 && res.summary.physical_mass > 0.0 &&
+              eng.added_mass / res.summary.physical_mass > ct.end_mass_change) {
+            term = Termination::kMassChange;
+            message = "added mass beyond ENDMAS at t = " + std::to_string(eng.t);
+            break;
+          }
+        }
+      }
       dt = dt_new;
       if (!o.checkpoint_path.empty() && eng.t >= next_ckpt - t_eps) {
         while (next_ckpt <= eng.t + t_eps) next_ckpt += o.checkpoint_every_s;

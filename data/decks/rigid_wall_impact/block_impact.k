@@ -18,7 +18,7 @@ elastic block (4x4x4 hexes) at 10 m/s into a rigid wall
 *SECTION_SOLID
          1         1
 *HOURGLASS
-         1         1       0.1
+         1         4      0.05
 *PART
 block
          1         1         1         0         1

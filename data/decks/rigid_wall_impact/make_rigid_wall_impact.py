@@ -6,7 +6,7 @@
 
 What it checks (README.md): the total energy is conserved (elastic material, frictionless wall
 enforced as a constraint: drift < 1 %), the block rebounds, and with the coarse mesh the
-hourglass energy stays below 10 % of the internal energy (viscous hourglass control IHQ 1).
+hourglass energy stays below 10 % of the peak internal energy (stiffness hourglass control IHQ 4).
 """
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def deck() -> Deck:
     d.kw("DATABASE_BINARY_D3PLOT", card(2.0e-4))
     d.kw("MAT_ELASTIC", card(1, 7800.0, 2.0e11, 0.3))
     d.kw("SECTION_SOLID", card(1, 1))
-    d.kw("HOURGLASS", card(1, 1, 0.1))
+    d.kw("HOURGLASS", card(1, 4, 0.05))
     d.kw("PART", "block", card(1, 1, 1, 0, 1))
     h = SIZE / N
     nid = lambda i, j, k: 1 + i + (N + 1) * (j + (N + 1) * k)  # noqa: E731

@@ -67,6 +67,27 @@ inline Index AddSection(Model& m, Section s) {
   return static_cast<Index>(m.sections.size() - 1);
 }
 
+/// *HOURGLASS IHQ/QM as a new hourglass set; returns its index (for AddPart).
+inline Index AddHourglass(Model& m, int ihq, double qm) {
+  Hourglass hg;
+  hg.id = static_cast<int>(m.hourglasses.size()) + 1;
+  hg.ihq = ihq;
+  hg.qm = qm;
+  m.hourglasses.push_back(hg);
+  return static_cast<Index>(m.hourglasses.size() - 1);
+}
+
+/// A fixed, frictionless, infinite planar rigid wall through `point` with `normal` (toward the
+/// nodes it holds back); returns its index.
+inline Index AddFixedWall(Model& m, Vec3 normal, Vec3 point = {0.0, 0.0, 0.0}) {
+  RigidWall w;
+  w.id = static_cast<int>(m.rigid_walls.size()) + 1;
+  w.normal = normal;
+  w.point = point;
+  m.rigid_walls.push_back(w);
+  return static_cast<Index>(m.rigid_walls.size() - 1);
+}
+
 inline Index AddPart(Model& m, Index section, Index material, Index hourglass = kNone) {
   Part p;
   p.id = static_cast<int>(m.parts.size()) + 1;

@@ -364,6 +364,37 @@ TEST_CASE("output files: glstat, matsum, nodout, rwforc columns and a PVD of VTU
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("each history is sampled at its own *DATABASE interval", "[fe][unit]") {
+  // *DATABASE_GLSTAT / MATSUM / NODOUT / RWFORC DT: each history has its own interval; one not
+  // given follows glstat's. Samples are at the first step end at or after each multiple of DT
+  // (and at t = 0 and the end), so a history holds ⌊t_end/DT⌋ + 2 samples at most.
+  Model m = ImpactBlock();
+  m.output.history_nodes = {0};
+  const double t_end = m.controls.end_time;
+  m.output.glstat_dt = t_end / 20.0;
+  m.output.matsum_dt = t_end / 5.0;
+  m.output.nodout_dt = t_end / 40.0;
+  m.output.rwforc_dt = 0.0;  // follows glstat
+  const RunResult r = Run(m);
+  REQUIRE(r.summary.normal());
+  auto check = [&](const std::vector<double>& t, double dt, std::size_t per_sample, const char* what) {
+    INFO(what);
+    REQUIRE(t.size() % per_sample == 0);
+    const std::size_t n = t.size() / per_sample;
+    CHECK(n >= static_cast<std::size_t>(std::floor(t_end / dt + 1e-9)) + 1);
+    CHECK(n <= static_cast<std::size_t>(std::floor(t_end / dt + 1e-9)) + 2);
+    CHECK(t.front() == 0.0);
+    CHECK(t.back() == Approx(r.summary.end_time));
+    // no two samples in one interval: consecutive sample times at least one DT apart, except
+    // the last (the end of the run)
+    for (std::size_t i = per_sample; i + per_sample < t.size(); i += per_sample) CHECK(t[i] - t[i - per_sample] > 0.5 * dt);
+  };
+  check(r.energies.time, m.output.glstat_dt, 1, "glstat");
+  check(r.parts.time, m.output.matsum_dt, m.parts.size(), "matsum");
+  check(r.nodes.time, m.output.nodout_dt, 1, "nodout");
+  check(r.walls.time, m.output.glstat_dt, m.rigid_walls.size(), "rwforc");
+}
+
 namespace {
 /// A 0.2 m elastic steel bar (20 × 2 × 2 hexes) at 2000 m/s into a fixed wall at x = 0: violent
 /// enough that the step limit drops within a step (step rejection, energy-drift stops).
@@ -374,10 +405,7 @@ Model FastBarOnWall() {
   const Index part = mesh::AddPart(m, sec, mat);
   mesh::AddHexBrick(m, part, 20, 2, 2, 0.2, 0.02, 0.02);
   mesh::MoveAllNodes(m, {-2000.0, 0.0, 0.0});
-  RigidWall w;
-  w.id = 1;
-  w.normal = {1, 0, 0};
-  m.rigid_walls.push_back(w);
+  mesh::AddFixedWall(m, {1.0, 0.0, 0.0});
   m.controls.end_time = 2e-5;
   return m;
 }

@@ -123,12 +123,7 @@ TEST_CASE("coarse-mesh shell impact: hourglass energy stays below 10 % of intern
   const Material mat = mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9);
   const Index mi = mesh::AddMaterial(m, mat);
   const Index sec = mesh::AddSection(m, mesh::ShellSection(0.002, 5));
-  Hourglass hg;
-  hg.id = 1;
-  hg.ihq = ihq;
-  hg.qm = ihq == 4 ? 0.05 : 0.1;
-  m.hourglasses.push_back(hg);
-  const Index part = mesh::AddPart(m, sec, mi, 0);
+  const Index part = mesh::AddPart(m, sec, mi, mesh::AddHourglass(m, ihq, ihq == 4 ? 0.05 : 0.1));
   const int n = 8;
   const double L = 0.3;
   mesh::AddShellPlate(m, part, n, n, L, L);
@@ -166,6 +161,52 @@ TEST_CASE("coarse-mesh shell impact: hourglass energy stays below 10 % of intern
   CHECK(worst < 0.10);
   CHECK(r.summary.energy_ratio_min > 0.98);
   CHECK(r.summary.energy_ratio_max < 1.02);
+}
+
+TEST_CASE("hourglass work is booked like the nodal force work: a coarse elastic block into a rigid wall",
+          "[fe][validation][hourglass][energy]") {
+  // A 0.1 m steel cube of 4 × 4 × 4 one-point hexes at 10 m/s into a fixed frictionless wall
+  // (data/decks/rigid_wall_impact/block_impact.k as a model), 2 ms. Internal energy is the
+  // trapezoidal work of the element's nodal forces minus the hourglass work, so the hourglass work
+  // must be booked with the same rule, ΔE_hg = ½(Q_n + Q_{n+1})·q̇ Δt. Booking Q_{n+1}·q̇ Δt
+  // instead adds ½K Σ Δq² per step to the stiffness form's hourglass energy: that accounting
+  // reached E_hg = 1998 J and E_int = −1917 J for a 390 J impact (IHQ 4, QM 0.05). Here: both
+  // energies non-negative at every sample (to 1e-9 of the input); the stiffness form's stored
+  // hourglass energy stays below 10 % of the peak internal energy (measured 7.9 %; the viscous
+  // form dissipates 96 J = 31 % of it while the block rings after the rebound, which is what
+  // viscous hourglass control does on a 4-element-wide mesh, so only its balance is checked);
+  // and the energy ratio stays within 0.1 % at every sample (measured 1.0000–1.0004), with the
+  // kinetic energy taken as the central difference's conserved ½ m v_{n+½}·v_{n+3/2} and the
+  // wall impulses booked against it (½ m v²_{n+1} read 1.08 while the face was pressed).
+  const int ihq = GENERATE(1, 4);
+  Model m;
+  const Index mat = mesh::AddMaterial(m, mesh::Elastic(7800.0, 200e9, 0.3));
+  const Index sec = mesh::AddSection(m, mesh::SolidSection());
+  const Index part = mesh::AddPart(m, sec, mat, mesh::AddHourglass(m, ihq, ihq == 4 ? 0.05 : 0.1));
+  mesh::AddHexBrick(m, part, 4, 4, 4, 0.1, 0.1, 0.1, 0.001);
+  mesh::MoveAllNodes(m, {-10.0, 0.0, 0.0});
+  mesh::AddFixedWall(m, {1.0, 0.0, 0.0});
+  m.controls.end_time = 2e-3;
+  m.output.glstat_dt = 1e-5;
+  const RunResult r = Run(m);
+  INFO("IHQ " << ihq << " " << r.summary.message);
+  REQUIRE(r.summary.normal());
+  const double e0 = r.energies.total.front();
+  double ie_min = 0.0, hg_min = 0.0, ie_peak = 0.0, hg_peak = 0.0;
+  for (std::size_t i = 0; i < r.energies.size(); ++i) {
+    ie_min = std::min(ie_min, r.energies.internal[i]);
+    hg_min = std::min(hg_min, r.energies.hourglass[i]);
+    ie_peak = std::max(ie_peak, r.energies.internal[i]);
+    hg_peak = std::max(hg_peak, r.energies.hourglass[i]);
+  }
+  INFO("E0 " << e0 << " IE min " << ie_min << " HG min " << hg_min << " IE peak " << ie_peak << " HG peak " << hg_peak
+             << " ratio " << r.summary.energy_ratio_min << " .. " << r.summary.energy_ratio_max);
+  CHECK(ie_min > -1e-9 * e0);
+  CHECK(hg_min > -1e-9 * e0);
+  CHECK(ie_peak > 0.5 * e0);  // the block was really compressed
+  if (ihq == 4) CHECK(hg_peak < 0.10 * ie_peak);
+  CHECK(r.summary.energy_ratio_min > 0.999);
+  CHECK(r.summary.energy_ratio_max < 1.001);
 }
 
 TEST_CASE("discrete spring-mass oscillator: period 2π√(m/k) and energy", "[fe][validation][discrete]") {
