@@ -42,6 +42,8 @@ struct Block {
   std::vector<double> thick;       ///< shells: current thickness
   std::vector<double> e_int, e_hg; ///< per element cumulative internal / hourglass energy
   std::vector<double> mass_factor; ///< density scale by mass scaling (empty when off)
+  std::vector<double> dt_elem;     ///< stable step of each element at the last pass (mass scaling only)
+  std::vector<double> dt_qfix;     ///< hex: ElemStatus::q_fixed of the last pass (mass scaling only)
   std::vector<double> aux;         ///< discrete: 3 per element (initial length, last force, max |dF/dδ| or |dF/dδ̇|)
   std::vector<double> vol;         ///< hex: initial volume; shell: current area; discrete: OFFSET
   ///< (thick holds the discrete scale factor S)
@@ -118,6 +120,7 @@ struct Engine {
   long cycle{0};
   // energies
   double w_ext{0.0}, e_rw{0.0}, e0{0.0}, added_mass{0.0}, e_discrete{0.0};
+  double e_ms{0.0};  ///< kinetic energy of the mass added during the run (mass scaling), ½ Δm v²
   // per-node part (for matsum), first part that uses the node
   std::vector<Index> node_part;
   std::vector<std::uint8_t> rigid_node;  ///< 1 for nodes of rigid bodies (empty: none)

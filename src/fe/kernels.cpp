@@ -268,7 +268,10 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
     }
   if (dt > 0.0) b.e_int[e] += dt * wn - (b.e_hg[e] - hg_before);
   double Qv = q2 * c;
-  if (dkk < 0.0) Qv += q1 * le * std::abs(dkk);
+  if (dkk < 0.0) {
+    st.q_fixed = q1 * le * std::abs(dkk);
+    Qv += st.q_fixed;
+  }
   st.dt = le / (Qv + std::sqrt(Qv * Qv + c * c));
   if (!std::isfinite(ps.s[0] + ps.s[1] + ps.s[2] + F[0][0])) st.error = 2;
   return st;

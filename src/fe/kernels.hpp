@@ -13,7 +13,8 @@ namespace underride::fe::detail {
 /// Result of one element: its stable step and an error flag.
 struct ElemStatus {
   double dt{1e300};
-  int error{0};  ///< 0 ok, 1 negative volume/area, 2 not finite
+  int error{0};      ///< 0 ok, 1 negative volume/area, 2 not finite
+  double q_fixed{0}; ///< hex: the bulk-viscosity speed Q₁ℓ|ε̇_kk| in the limit ℓ/(Q + √(Q² + c²)), which mass does not scale
 };
 
 /// Hex volume V and mean gradient B̄_iI = (∂V/∂x_iI)/V by the Flanagan–Belytschko closed form

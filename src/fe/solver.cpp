@@ -816,6 +816,10 @@ PassResult ElementPass(Engine& eng, double dt) {
         case BlockKind::kBeam: st = BeamUpdate(eng, b, ue, dt); break;
       }
       dtmin = std::min(dtmin, st.dt);
+      if (!b.dt_elem.empty()) {
+        b.dt_elem[ue] = st.dt;
+        if (!b.dt_qfix.empty()) b.dt_qfix[ue] = st.q_fixed;
+      }
       if (st.error != 0) bad = std::min(bad, e);
     }
     if (bad < ne && r.error == 0) {
@@ -856,6 +860,77 @@ PassResult ElementPass(Engine& eng, double dt) {
     }
   }
   return r;
+}
+
+/// Mass scaling (DT2MS < 0): every element whose TSSFAC·Δt_e (from the last pass, Block::dt_elem)
+/// is below `target` gets its density scaled so that its limit becomes target/TSSFAC: by
+/// (target/(TSSFAC·Δt_e))² for shells and beams (Δt = ℓ/c ∝ √ρ); for hexes through
+/// Δt = ℓ/(Q + √(Q² + c²)), Q = Q₂c + Q_fix with the bulk-viscosity part Q_fix = Q₁ℓ|ε̇_kk| that
+/// mass does not scale: ℓ from the last Δt_e, then c' = −aQ₂ + √(a²Q₂² + a² − 2aQ_fix), a = ℓ/Δt*,
+/// and ρ' = ρ (c/c')² (capped at 10⁴ × where Q_fix alone holds the step below the target). The
+/// added mass (and the matching rotational inertia of shells and beams) is lumped to its nodes as
+/// the element's own mass is. Called after every pass (MS1ST = 0, LS-DYNA's default) or only
+/// at the first (MS1ST = 1). Mass added to a moving node at v_{n+½} carries ½Δm v² that no force
+/// supplied: it is booked in eng.e_ms, which the energy ratio counts as input. Returns the
+/// smallest element step after scaling.
+double ScaleMasses(Engine& eng, double target, double tssfac, double dt_crit) {
+  if (tssfac * dt_crit >= target) return dt_crit;
+  double dt_new = 1e300;
+  for (Block& b : eng.blocks) {
+    if (b.dt_elem.empty()) continue;
+    for (std::size_t e = 0; e < b.elem.size(); ++e) {
+      const double dte = b.dt_elem[e];
+      if (!(tssfac * dte < target)) {
+        dt_new = std::min(dt_new, dte);
+        continue;
+      }
+      double fac = (target / (tssfac * dte)) * (target / (tssfac * dte));
+      if (b.kind == BlockKind::kHex) {
+        const double c = std::sqrt(b.mat.M() / (b.mat.rho * b.mass_factor[e]));
+        const double qf = b.dt_qfix[e], q2 = eng.model->controls.bulk_q2;
+        const double X = q2 * c + qf;
+        const double le = dte * (X + std::sqrt(X * X + c * c));
+        const double a = le * tssfac / target;
+        const double disc = a * a * q2 * q2 + a * a - 2.0 * a * qf;
+        const double c_new = disc > 0.0 ? -a * q2 + std::sqrt(disc) : 0.0;
+        fac = c_new > 0.0 ? std::min((c / c_new) * (c / c_new), 1e4) : 1e4;
+      }
+      fac *= 1.0 + 1e-9;
+      const double m_elem = [&] {
+        const double rho = b.mat.rho * b.mass_factor[e];
+        switch (b.kind) {
+          case BlockKind::kHex: return rho * b.vol[e];                  // initial volume
+          case BlockKind::kShell: return rho * b.vol[e] * b.thick[e];   // current area × thickness
+          case BlockKind::kBeam: return rho * b.sec_area * b.vol[e];    // initial length
+          case BlockKind::kDiscrete: break;
+        }
+        return 0.0;
+      }();
+      b.mass_factor[e] *= fac;
+      b.dt_elem[e] = b.kind == BlockKind::kHex && fac < 1e4 ? target / tssfac : dte * std::sqrt(fac);
+      dt_new = std::min(dt_new, b.dt_elem[e]);
+      const Index* cn = &b.conn[e * static_cast<std::size_t>(b.nodes_per_elem)];
+      const bool tri = b.kind == BlockKind::kShell && cn[3] == cn[2];
+      const int nk = b.kind == BlockKind::kHex ? 8 : b.kind == BlockKind::kBeam ? 2 : (tri ? 3 : 4);
+      const double dm = (fac - 1.0) * m_elem / nk;
+      double r2 = 0.0;  // rotational inertia per unit mass, as the element's own lumping
+      if (b.kind == BlockKind::kShell) r2 = b.thick[e] * b.thick[e] / 12.0 + b.vol[e] / 6.0;
+      if (b.kind == BlockKind::kBeam) r2 = b.vol[e] * b.vol[e] / 8.0 + (b.sec_iy + b.sec_iz) / b.sec_area;
+      for (int k = 0; k < nk; ++k) {
+        const std::size_t i = static_cast<std::size_t>(cn[k]);
+        double v2 = 0.0, w2 = 0.0;
+        for (std::size_t d = 0; d < 3; ++d) {
+          v2 += eng.v[3 * i + d] * eng.v[3 * i + d];
+          w2 += eng.w[3 * i + d] * eng.w[3 * i + d];
+        }
+        eng.mass[i] += dm;
+        eng.rot_inertia[i] += dm * r2;
+        eng.added_mass += dm;
+        eng.e_ms += 0.5 * dm * (v2 + r2 * w2);
+      }
+    }
+  }
+  return dt_new;
 }
 
 void ExternalForces(Engine& eng, double t) {
@@ -1108,7 +1183,7 @@ void RestoreSnapshot(Engine& eng, const Snapshot& s) {
 }
 
 struct Scalars {
-  double t, dt, dt0, w_ext, e_rw, e0, added_mass, next_sample, next_state, next_ckpt, next_matsum, next_nodout,
+  double t, dt, dt0, w_ext, e_rw, e0, added_mass, e_ms, next_sample, next_state, next_ckpt, next_matsum, next_nodout,
       next_rwforc;
   long cycle;
   std::uint64_t nn, nslots, nblocks;
@@ -1324,35 +1399,27 @@ RunResult Run(const Model& m, const RunOptions& o) {
     message = fail_message(pr, 0.0);
   }
   const Controls& ct = m.controls;
-  // mass scaling (DT2MS ≠ 0): elements whose TSSFAC·Δt_e is below the target get density
-  // scaled by (target / (TSSFAC·Δt_e))²; the added mass is reported.
+  // mass scaling (DT2MS < 0, ScaleMasses): at the first step, and after every pass unless MS1ST
+  const double ms_target = ct.tssfac * std::abs(ct.dt2ms);
+  const bool ms_every_cycle = ct.dt2ms != 0.0 && !ct.ms1st;
   if (ct.dt2ms != 0.0 && pr.error == 0) {
-    const double target = ct.tssfac * std::abs(ct.dt2ms);
     for (Block& b : eng.blocks) {
-      if (b.kind == BlockKind::kDiscrete || b.kind == BlockKind::kBeam || b.rigid) continue;  // beams: not scaled
+      if (b.kind == BlockKind::kDiscrete || b.rigid) continue;
       b.mass_factor.assign(b.elem.size(), 1.0);
-      for (std::size_t e = 0; e < b.elem.size(); ++e) {
-        ElemStatus st = b.kind == BlockKind::kHex ? HexUpdate(eng, b, e, 0.0, ct.bulk_q1, ct.bulk_q2) : ShellUpdate(eng, b, e, 0.0);
-        if (ct.tssfac * st.dt >= target) continue;
-        const double fac = std::pow(target / (ct.tssfac * st.dt), 2) * (1.0 + 1e-9);
-        b.mass_factor[e] = fac;
-        const Index* cn = &b.conn[e * static_cast<std::size_t>(b.nodes_per_elem)];
-        if (b.kind == BlockKind::kHex) {
-          const double dm = (fac - 1.0) * b.mat.rho * b.vol[e] / 8.0;
-          for (int k = 0; k < 8; ++k) eng.mass[static_cast<std::size_t>(cn[k])] += dm;
-        } else {
-          const bool tri = cn[3] == cn[2];
-          const double A = b.vol[e], t = b.thick[e];
-          const int nk = tri ? 3 : 4;
-          const double dm = (fac - 1.0) * b.mat.rho * A * t / nk;
-          for (int k = 0; k < nk; ++k) {
-            eng.mass[static_cast<std::size_t>(cn[k])] += dm;
-            eng.rot_inertia[static_cast<std::size_t>(cn[k])] += dm * (t * t / 12.0 + A / 6.0);
-          }
-        }
-      }
+      b.dt_elem.assign(b.elem.size(), 1e300);
+      if (b.kind == BlockKind::kHex) b.dt_qfix.assign(b.elem.size(), 0.0);
     }
-    pr = ElementPass(eng, 0.0);
+    pr = ElementPass(eng, 0.0);  // fills dt_elem
+    if (ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit) != pr.dt_crit) pr = ElementPass(eng, 0.0);
+    // mass added before the start is part of the model as run: E₀ (below) includes its kinetic
+    // energy, and the added mass is recounted from the nodal masses
+    eng.added_mass = 0.0;
+    eng.e_ms = 0.0;
+    if (!ms_every_cycle)
+      for (Block& b : eng.blocks) {
+        b.dt_elem.clear();
+        b.dt_qfix.clear();
+      }
   }
   for (std::size_t i = 0; i < eng.nn; ++i) {
     eng.added_mass += eng.mass[i] - eng.mass0[i];
@@ -1382,6 +1449,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
     eng.e_rw = sc.e_rw;
     eng.e0 = sc.e0;
     eng.added_mass = sc.added_mass;
+    eng.e_ms = sc.e_ms;
     next_sample = sc.next_sample;
     next_matsum = sc.next_matsum;
     next_nodout = sc.next_nodout;
@@ -1395,7 +1463,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
     eng.e0 = KineticEnergy(Kinematics{&eng});
   }
   auto scalars = [&]() {
-    return Scalars{eng.t,       dt,          eng.dt0,     eng.w_ext,   eng.e_rw,   eng.e0,   eng.added_mass,
+    return Scalars{eng.t,       dt,          eng.dt0,     eng.w_ext,   eng.e_rw,   eng.e0,   eng.added_mass, eng.e_ms,
                    next_sample, next_state,  next_ckpt,   next_matsum, next_nodout, next_rwforc, eng.cycle, eng.nn, static_cast<std::uint64_t>(eng.nslots), eng.blocks.size()};
   };
 
@@ -1438,7 +1506,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
       for (double e : b.e_hg) hg += e;
     }
     const double total = ke + ie + hg + eng.e_rw;
-    const double ref = eng.e0 + eng.w_ext;
+    const double ref = eng.e0 + eng.w_ext + eng.e_ms;
     const double ratio = std::abs(ref) > 0.0 ? total / ref : 1.0;
     EnergyHistory& E = res.energies;
     E.time.push_back(eng.t);
@@ -1602,6 +1670,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
       eng.t += dt;
       ++eng.cycle;
       pr = ElementPass(eng, dt);
+      if (ms_every_cycle && pr.error == 0) pr.dt_crit = ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit);
       ExternalForces(eng, eng.t);
       eng.w_ext += 0.5 * dt * ExternalPower(eng);
       Accelerations(eng);

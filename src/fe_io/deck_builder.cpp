@@ -982,7 +982,11 @@ struct Builder {
     if (model.controls.dt2ms > 0.0) throw c.Error(4, "mass scaling of all elements (DT2MS > 0) is not supported", "DT2MS <= 0 (scaling only the elements below TSSFAC*|DT2MS|)");
     RequireZero(c, 5, "a maximum time-step curve (LCTM) is not supported");
     RequireZero(c, 6, "erosion of elements by time step (ERODE) is not supported");
-    RequireZero(c, 7, "MS1ST is not supported");
+    {
+      const int ms1st = c.Int(7, 0);
+      if (ms1st != 0 && ms1st != 1) throw c.Error(7, "MS1ST must be 0 (mass scaling every cycle) or 1 (first step only)", "0 or 1");
+      model.controls.ms1st = ms1st == 1;
+    }
   }
 
   void ControlHourglass(const KeywordBlock& kw, const std::set<std::string>&) {

@@ -128,6 +128,21 @@ inline Index AddHexBrick(Model& m, Index part, int nx, int ny, int nz, double lx
   return first;
 }
 
+/// A straight line of n beams along x from x0 to x0 + length in `part` (no orientation node).
+/// Node i has index first + i. Returns the first node index.
+inline Index AddBeamLine(Model& m, Index part, int n, double length, double x0 = 0.0) {
+  const Index first = static_cast<Index>(m.nodes.size());
+  for (int i = 0; i <= n; ++i) AddNode(m, x0 + length * i / n, 0.0, 0.0);
+  for (int i = 0; i < n; ++i) {
+    BeamElement b;
+    b.id = static_cast<int>(m.beams.size()) + 1;
+    b.part = part;
+    b.n = {first + i, first + i + 1, kNone};
+    m.beams.push_back(b);
+  }
+  return first;
+}
+
 /// Structured plate [0, lx] × [0, ly] at z = 0 of nx × ny BT shells in `part`.
 /// Node (i, j) has index first + i + (nx+1) j.
 inline Index AddShellPlate(Model& m, Index part, int nx, int ny, double lx, double ly) {
@@ -153,6 +168,18 @@ inline Section ShellSection(double t, int nip, int id = 0) {
   s.elform = 2;
   s.nip = nip;
   s.thickness = {t, t, t, t};
+  return s;
+}
+
+/// Integrated box beam section (square, outer width `width`, wall `wall`, nip points per side).
+inline Section BoxBeamSection(double width, double wall, int nip, int id = 0) {
+  Section s;
+  s.id = id;
+  s.kind = SectionKind::kBeam;
+  s.shape = BeamShape::kBox;
+  s.ts1 = s.tt1 = width;
+  s.wall = wall;
+  s.nip = nip;
   return s;
 }
 

@@ -307,6 +307,7 @@ struct Controls {
   double tssfac{0.9};  ///< *CONTROL_TIMESTEP TSSFAC
   double dt_init{0.0}; ///< DTINIT (0 = from the elements)
   double dt2ms{0.0};   ///< DT2MS: < 0 mass scaling to dt = TSSFAC·|DT2MS| for elements below it
+  bool ms1st{false};   ///< MS1ST = 1: mass scaling only at the first step (0: re-evaluated every cycle)
   double dt_max{0.0};  ///< maximum step (0 = none)
 
   int hourglass_ihq{1};      ///< *CONTROL_HOURGLASS IHQ default

@@ -327,11 +327,60 @@ TEST_CASE("mass scaling reaches the target step and reports the added mass", "[f
   const RunResult r0 = Run(m, o);
   const double dt0 = r0.summary.dt_initial;
   m.controls.dt2ms = -2.0 * dt0 / m.controls.tssfac;  // target step = 2 × the natural one
+  m.controls.ms1st = true;                             // MS1ST = 1: only at the first step
   const RunResult r = Run(m, o);
   CHECK(r.summary.dt_initial == Approx(2.0 * dt0).epsilon(1e-6));
   // dt ∝ 1/√ρ: doubling the step needs 4 × the mass: added = 3 × the physical mass
   CHECK(r.summary.added_mass == Approx(3.0 * r.summary.physical_mass).epsilon(1e-6));
   CHECK(r0.summary.added_mass == 0.0);
+}
+
+TEST_CASE("mass scaling reaches beams too", "[fe][unit]") {
+  // 10 box beams of 0.1 m (Δt = ℓ/√(E/ρ)): doubling the step needs 4 × the mass; the rotational
+  // inertia is scaled with it, so rotations do not take over the step.
+  Model m;
+  const Index mat = mesh::AddMaterial(m, mesh::Elastic(7850.0, 200e9, 0.3));
+  const Index part = mesh::AddPart(m, mesh::AddSection(m, mesh::BoxBeamSection(0.06, 0.005, 3)), mat);
+  mesh::AddBeamLine(m, part, 10, 1.0);
+  m.controls.end_time = 1e-4;
+  RunOptions o;
+  o.max_cycles = 3;
+  const double dt0 = Run(m, o).summary.dt_initial;
+  m.controls.dt2ms = -2.0 * dt0 / m.controls.tssfac;
+  const RunResult r = Run(m, o);
+  CHECK(r.summary.dt_initial == Approx(2.0 * dt0).epsilon(1e-6));
+  CHECK(r.summary.added_mass == Approx(3.0 * r.summary.physical_mass).epsilon(1e-6));
+}
+
+TEST_CASE("mass scaling every cycle (MS1ST = 0) holds the target step as elements crush", "[fe][unit]") {
+  // The plastic block at 50 m/s into the wall: its crushed elements' limits fall during the run.
+  // With DT2MS < 0 and MS1ST = 0 (LS-DYNA's default) the engine adds mass to each element whose
+  // TSSFAC·Δt_e falls below TSSFAC·|DT2MS| after every pass, so the step never drops below it;
+  // with MS1ST = 1 it does (to 0.953 Δt₀ here). Hexes: the bulk-viscosity part of their limit,
+  // Q₁ℓ|ε̇_kk|, does not scale with mass; the factor accounts for it, so the step is held at the
+  // target exactly. The added mass grows during the run (checked on the glstat column),
+  // and the kinetic energy the added mass carries in (½Δm v²) is counted as input: the energy
+  // ratio stays within 1 %.
+  Model m = ImpactBlock();
+  RunOptions o;
+  o.max_cycles = 5;
+  const double dt0 = Run(m, o).summary.dt_initial;
+  m.controls.dt2ms = -1.05 * dt0 / m.controls.tssfac;  // just above the natural step
+  m.controls.ms1st = false;
+  m.controls.end_time = 3e-4;  // deep into the crush
+  const RunResult r = Run(m);
+  REQUIRE(r.summary.normal());
+  CHECK(r.summary.dt_min >= 1.05 * dt0 * (1.0 - 1e-9));
+  const auto& am = r.energies.added_mass;
+  CHECK(am.back() > 1.5 * am.front());  // mass was added after the start
+  for (std::size_t i = 1; i < am.size(); ++i) CHECK(am[i] >= am[i - 1]);
+  CHECK(r.summary.energy_ratio_min > 0.99);
+  CHECK(r.summary.energy_ratio_max < 1.01);
+  m.controls.ms1st = true;
+  const RunResult r1 = Run(m);
+  REQUIRE(r1.summary.normal());
+  CHECK(r1.summary.dt_min < 1.05 * dt0 * (1.0 - 1e-3));
+  CHECK(r1.energies.added_mass.back() == r1.energies.added_mass.front());
 }
 
 TEST_CASE("output files: glstat, matsum, nodout, rwforc columns and a PVD of VTU states", "[fe][unit]") {

@@ -374,6 +374,17 @@ TEST_CASE("An unsupported physics keyword fails first, naming file, line and key
   CHECK(Has(ErrorOf([] { Build("*CONTROL_SHELL\n"); }), "this control keyword changes the solution"));
 }
 
+TEST_CASE("*CONTROL_TIMESTEP MS1ST: 0 every cycle (default), 1 first step only, else an error", "[fe_io][builder]") {
+  auto deck = [](const char* ms1st) {
+    return std::string("*CONTROL_TERMINATION\n     0.001\n*CONTROL_TIMESTEP\n       0.0       0.9         0       0.0   -1.0e-6         0         0") + ms1st +
+           "\n";
+  };
+  CHECK_FALSE(Build(deck("         0")).controls.ms1st);
+  CHECK(Build(deck("         1")).controls.ms1st);
+  CHECK(Has(ErrorOf([&] { Build(deck("         2")); }), "field MS1ST"));
+  CHECK(Has(ErrorOf([&] { Build(deck("         2")); }), "MS1ST must be 0 (mass scaling every cycle) or 1"));
+}
+
 TEST_CASE("An unsupported option of a supported keyword is an error naming the option", "[fe_io][builder]") {
   CHECK(ErrorOf([] { Build("*RIGIDWALL_PLANAR_ORTHO\n"); }) ==
         "t.k:1: '*RIGIDWALL_PLANAR_ORTHO': option _ORTHO of *RIGIDWALL_PLANAR is not supported (given "

@@ -128,23 +128,9 @@ TEST_CASE("beam bar on a rigid wall: wave speed, stress rho*c0*v0, restitution 1
   Model m;
   const double L = 1.0, rho = 7850.0, E = 200e9, v0 = 10.0;
   const Index mat = mesh::AddMaterial(m, mesh::Elastic(rho, E, 0.3));
-  Section s;
-  s.kind = SectionKind::kBeam;
-  s.shape = BeamShape::kBox;
-  s.ts1 = s.tt1 = 0.06;
-  s.wall = 0.005;
-  s.nip = 3;
-  const Index sec = mesh::AddSection(m, s);
-  const Index part = mesh::AddPart(m, sec, mat);
+  const Index part = mesh::AddPart(m, mesh::AddSection(m, mesh::BoxBeamSection(0.06, 0.005, 3)), mat);
   const int n = 100;
-  for (int i = 0; i <= n; ++i) mesh::AddNode(m, L * i / n, 0.0, 0.0);
-  for (int i = 0; i < n; ++i) {
-    BeamElement b;
-    b.id = i + 1;
-    b.part = part;
-    b.n = {i, i + 1, kNone};
-    m.beams.push_back(b);
-  }
+  mesh::AddBeamLine(m, part, n, L);
   InitialVelocity iv;
   for (int i = 0; i <= n; ++i) iv.nodes.push_back(i);
   iv.velocity = {-v0, 0.0, 0.0};
