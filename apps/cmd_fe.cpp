@@ -13,7 +13,7 @@ namespace underride::app::cmd_fe {
 extern const char* const kSummary = "explicit FE run of an LS-DYNA keyword deck (shells, hexes, beams, rigid walls)";
 extern const char* const kUsage =
     "usage: underride fe DECK.k [--out DIR] [--threads N] [--json] [--end-time T] [--max-cycles N]\n"
-    "                    [--progress|--no-progress] [--check] [--quiet]\n"
+    "                    [--units m-s|mm-s|mm-ms] [--progress|--no-progress] [--check] [--quiet]\n"
     "       underride fe --keywords\n"
     "\n"
     "Reads the deck (keywords, cards and limits: docs/fe-input.md), checks it, runs the explicit\n"
@@ -22,7 +22,11 @@ extern const char* const kUsage =
     "                  and summary.json to DIR\n"
     "  --threads N     OpenMP threads (default 1; results are deterministic for a given N)\n"
     "  --json          print one JSON object: cycles, end time, wall time, element-cycles per second,\n"
-    "                  min/max energy ratio, termination, the model's counts and the warnings\n"
+    "                  min/max energy ratio, termination, the model's counts, the warnings and, for\n"
+    "                  each moving rigid wall (the impactor), its crash pulse: CFC 60 peak, 3 ms clip,\n"
+    "                  HIC, delta-V, OLC/ASI/THIV and the thesis/FMVSS checks (docs/pulse.md)\n"
+    "  --units U       the deck's length-time units, for the pulse only (the engine is unit-free):\n"
+    "                  m-s (SI, default), mm-s (tonne-mm-s), mm-ms (kg-mm-ms)\n"
     "  --end-time T    override ENDTIM;  --max-cycles N  stop after N cycles\n"
     "  --progress      progress line on stderr (default: only on a terminal); --no-progress: never\n"
     "  --check         read and check the deck only, print what it holds, do not run\n"
@@ -51,8 +55,46 @@ void ModelCounts(JsonWriter& w, const fe::Model& m) {
   w.EndObject();
 }
 
+/// The deck's length and time units in metres and seconds (the engine takes any consistent
+/// system; only the crash-pulse criteria need SI).
+struct Units {
+  const char* name;
+  double length_m, time_s;
+};
+constexpr Units kUnits[] = {{"m-s", 1.0, 1.0}, {"mm-ms", 1e-3, 1e-3}, {"mm-s", 1e-3, 1.0}};
+
+/// Each moving rigid wall's crash pulse: its acceleration along its normal from the sampled
+/// wall velocity, a_k = (V_k − V_{k−1})/(t_k − t_{k−1}) (an interval average, so the single-step
+/// constraint impulses do not alias into the pulse), in m/s², through criteria::AnalyzePulse.
+void WallPulses(JsonWriter& w, const fe::Model& m, const fe::RunResult& r, const Units& u) {
+  w.Key("moving_walls").BeginArray();
+  const std::size_t nw = m.rigid_walls.size();
+  for (std::size_t k = 0; k < nw; ++k) {
+    const fe::RigidWall& rw = m.rigid_walls[k];
+    if (!rw.moving) continue;
+    std::vector<double> t, a;
+    double t_prev = 0.0, v_prev = 0.0;
+    for (std::size_t i = k; i < r.walls.size(); i += nw) {
+      const double ti = r.walls.time[i] * u.time_s, vi = r.walls.velocity[i] * u.length_m / u.time_s;
+      if (i >= nw && ti > t_prev) {
+        t.push_back(0.5 * (t_prev + ti));
+        a.push_back((vi - v_prev) / (ti - t_prev));
+      }
+      t_prev = ti;
+      v_prev = vi;
+    }
+    w.BeginObject();
+    w.Field("wall", static_cast<long long>(rw.id));
+    w.Field("velocity_initial_ms", rw.v0 * u.length_m / u.time_s);
+    w.Field("velocity_final_ms", v_prev);
+    if (t.size() >= 2) WritePulseField(w, t, a);
+    w.EndObject();
+  }
+  w.EndArray();
+}
+
 std::string SummaryJson(const std::string& deck, const fe::Model& m, const fe::io::BuildReport& rep,
-                        const fe::RunResult* r) {
+                        const fe::RunResult* r, const Units& units = kUnits[0]) {
   JsonWriter w;
   w.BeginObject();
   w.Field("deck", deck);
@@ -65,6 +107,8 @@ std::string SummaryJson(const std::string& deck, const fe::Model& m, const fe::i
     w.Key("files").BeginArray();
     for (const auto& f : r->files) w.Value(f);
     w.EndArray();
+    w.Field("units", units.name);
+    WallPulses(w, m, *r, units);
   }
   w.Key("warnings").BeginArray();
   for (const auto& s : rep.warnings) w.Value(s);
@@ -115,6 +159,7 @@ int Run(Args& args) {
   const auto threads = args.Number("--threads");
   const auto end_time = args.Number("--end-time");
   const auto max_cycles = args.Number("--max-cycles");
+  const std::string units_name = args.Option("--units").value_or("m-s");
   const auto pos = args.Positionals();
 
   if (keywords) {
@@ -140,6 +185,19 @@ int Run(Args& args) {
   if (end_time && !(*end_time > 0.0)) throw usage("--end-time needs a positive time", std::to_string(*end_time));
   if (max_cycles && (*max_cycles < 1 || *max_cycles != static_cast<long>(*max_cycles)))
     throw usage("--max-cycles needs a positive integer", std::to_string(*max_cycles));
+  const Units* units = nullptr;
+  for (const Units& u : kUnits)
+    if (units_name == u.name) units = &u;
+  if (!units) {
+    InputError::Detail d;
+    d.where = {"underride fe", 0};
+    d.key = "--units";
+    d.problem = "unknown unit system";
+    d.given = "'" + units_name + "'";
+    d.expected = "m-s, mm-s or mm-ms";
+    d.hint = "the engine itself is unit-free; the units only convert the crash pulse to SI";
+    throw UsageError(d);
+  }
   const std::string deck = pos[0];
 
   fe::io::BuildReport rep;
@@ -166,7 +224,7 @@ int Run(Args& args) {
   }
   if (!opt.out_dir.empty()) MakeDirectory(opt.out_dir);
   const fe::RunResult r = fe::Run(model, opt);
-  const std::string js = SummaryJson(deck, model, rep, &r);
+  const std::string js = SummaryJson(deck, model, rep, &r, *units);
   if (!opt.out_dir.empty()) WriteText((std::filesystem::path(opt.out_dir) / "summary.json").string(), js);
   if (json) std::fputs(js.c_str(), stdout);
   else if (!quiet) PrintRun(r, opt.out_dir);

@@ -157,6 +157,38 @@ void CheckMaterial(const Model& m, const Material& mat) {
   }
 }
 
+/// A nodal constraint (*BOUNDARY_SPC, *NODE TC/RC) on a node of a *MAT_RIGID part would fight the
+/// rigid-body motion the engine imposes on it (the node moves with the body whatever its flags):
+/// an error naming the constraint, the node and the part, with the rigid-body alternative.
+void CheckRigidNodeConstraints(const Model& m) {
+  std::vector<Index> rigid_part(m.nodes.size(), kNone);
+  auto mark = [&](Index part, const auto& nodes) {
+    if (!Valid(part, m.parts.size())) return;
+    const Index mat = m.parts[static_cast<std::size_t>(part)].material;
+    if (!Valid(mat, m.materials.size()) || m.materials[static_cast<std::size_t>(mat)].type != MaterialType::kRigid) return;
+    for (Index n : nodes)
+      if (Valid(n, m.nodes.size())) rigid_part[static_cast<std::size_t>(n)] = part;
+  };
+  for (const ShellElement& e : m.shells) mark(e.part, e.n);
+  for (const SolidElement& e : m.solids) mark(e.part, e.n);
+  for (const BeamElement& e : m.beams) mark(e.part, std::array<Index, 2>{e.n[0], e.n[1]});
+  auto fail = [&](const std::string& key, Index n) {
+    const Part& p = m.parts[static_cast<std::size_t>(rigid_part[static_cast<std::size_t>(n)])];
+    Fail(m, key, "constraint on a node of a rigid part (*MAT_RIGID moves all its nodes with the body)",
+         "node " + std::to_string(m.nodes[static_cast<std::size_t>(n)].id) + " of *PART " + std::to_string(p.id),
+         "constraints on rigid bodies through *MAT_RIGID CMO/CON1/CON2",
+         "remove the node from the constraint and constrain the body on its *MAT_RIGID card");
+  };
+  for (const Spc& s : m.spcs)
+    for (Index n : s.nodes)
+      if (Valid(n, m.nodes.size()) && rigid_part[static_cast<std::size_t>(n)] != kNone &&
+          std::find(s.dof.begin(), s.dof.end(), true) != s.dof.end())
+        fail("*BOUNDARY_SPC " + std::to_string(s.id), n);
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (rigid_part[i] != kNone && (m.nodes[i].tc != 0 || m.nodes[i].rc != 0))
+      fail("*NODE " + std::to_string(m.nodes[i].id) + " TC/RC", static_cast<Index>(i));
+}
+
 }  // namespace
 
 void Validate(const Model& m) {
@@ -272,6 +304,7 @@ void Validate(const Model& m) {
     if (!(e.mass >= 0.0)) Fail(m, key + " MASS", "mass must be non-negative", Num(e.mass), ">= 0");
   }
   for (const Spc& s : m.spcs) CheckNodes(m, s.nodes, "*BOUNDARY_SPC " + std::to_string(s.id));
+  CheckRigidNodeConstraints(m);
   for (const InitialVelocity& v : m.initial_velocities) CheckNodes(m, v.nodes, "*INITIAL_VELOCITY " + std::to_string(v.id));
   for (const NodalLoad& l : m.nodal_loads) {
     CheckNodes(m, l.nodes, "*LOAD_NODE " + std::to_string(l.id));

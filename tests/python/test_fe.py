@@ -100,3 +100,33 @@ def test_cli_check_and_errors(cli, tmp_path):
     assert p.returncode == 2 and "--threads needs a positive integer" in p.stderr
     p = cli("fe", "--keywords")
     assert p.returncode == 0 and "*RIGIDWALL_PLANAR [_ID] [_FINITE] [_MOVING] [_DISPLAY]" in p.stdout
+
+
+def test_cli_json_moving_wall_pulse_and_units(cli):
+    """The impactor's crash pulse: the moving wall's deceleration from its velocity history,
+    through the pulse criteria (CFC 60), and --units rescales to SI. ΔV of the filtered pulse is
+    below the wall's own velocity change: the zero-phase CFC 60 filter spreads the wall's
+    plastic impact on the guard's nodes at t = 0 and the still-active pulse at the 3 ms cut-off
+    beyond the record's ends, where zero padding drops them (0.58 vs 0.92 m/s here; 2.92 vs
+    3.26 m/s over 10 ms); it can never exceed it."""
+    p = cli("fe", GUARD, "--json", "--end-time", "0.003", "--threads", "1")
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    assert s["units"] == "m-s"
+    (w,) = s["moving_walls"]
+    assert w["wall"] == 1
+    assert w["velocity_initial_ms"] == pytest.approx(50 / 3.6, rel=1e-6)
+    dv = w["velocity_initial_ms"] - w["velocity_final_ms"]
+    assert dv > 0.1  # the guard decelerates the 1000 kg wall
+    pulse = w["pulse"]
+    assert pulse["cfc"] == 60
+    assert 0.5 * dv < pulse["delta_v_ms"] < 1.01 * dv
+    assert pulse["peak_g"] > 0.0
+    assert {c["name"] for c in pulse["checks"]} >= {"thesis-32g", "fmvss208-hic15"}
+    q = cli("fe", GUARD, "--json", "--end-time", "0.003", "--threads", "1", "--units", "mm-s")
+    assert q.returncode == 0, q.stderr
+    wq = json.loads(q.stdout)["moving_walls"][0]
+    assert wq["velocity_initial_ms"] == pytest.approx(1e-3 * w["velocity_initial_ms"], rel=1e-9)
+    assert wq["pulse"]["peak_g"] == pytest.approx(1e-3 * pulse["peak_g"], rel=1e-6)
+    r = cli("fe", GUARD, "--units", "furlong-fortnight")
+    assert r.returncode == 2 and "unknown unit system" in r.stderr and "m-s, mm-s or mm-ms" in r.stderr

@@ -63,6 +63,20 @@ TEST_CASE("Validate names the entity by its user id", "[fe][unit]") {
     m.materials[0].density = -1.0;
     CHECK_THAT(ErrorOf(m), Catch::Contains("*MAT 7 RO") && Catch::Contains("density must be positive"));
   }
+  SECTION("constraint on a rigid body's node") {
+    m.materials[0].type = MaterialType::kRigid;
+    m.parts[0].id = 12;
+    Spc spc;
+    spc.id = 5;
+    spc.nodes = {2};
+    spc.dof = {true, false, false, false, false, false};
+    m.spcs.push_back(spc);
+    CHECK_THAT(ErrorOf(m), Catch::Contains("*BOUNDARY_SPC 5") && Catch::Contains("node 3 of *PART 12") &&
+                               Catch::Contains("*MAT_RIGID CMO/CON1/CON2"));
+    m.spcs.clear();
+    m.nodes[4].tc = 7;
+    CHECK_THAT(ErrorOf(m), Catch::Contains("*NODE 5 TC/RC") && Catch::Contains("constraint on a node of a rigid part"));
+  }
   SECTION("duplicate node id") {
     m.nodes[3].id = m.nodes[2].id;
     CHECK_THAT(ErrorOf(m), Catch::Contains("*NODE 3") && Catch::Contains("duplicate id"));
