@@ -54,6 +54,9 @@ struct Block {
   bool rigid{false};               ///< part of a *MAT_RIGID body: no element forces
   std::vector<double> sec_y, sec_z, sec_w;
   double sec_area{0.0}, sec_iy{0.0}, sec_iz{0.0};
+  /// beams: the twist's share of the fibres' shear strain, J/(κ Σ w (y² + z²)), so that the
+  /// torque is G·J·θ' with Saint-Venant's J of the section (BeamSectionPoints)
+  double torsion_factor{1.0};
   std::vector<Index> orient;       ///< orientation node per beam (kNone → tracked frame)
   std::vector<double> e2;          ///< beams: 3 per element, local y axis (tracked)
 };

@@ -596,7 +596,8 @@ ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
     PointState& ps = b.pts[e * np + k];
     if (dt > 0.0) {
       const double ef = (eps - y * kz + z * ky) * dt;
-      const double g1 = (gxy - z * kx) * dt, g2 = (gxz + y * kx) * dt;
+      const double tk = b.torsion_factor * kx;  // twist with Saint-Venant's J (Block::torsion_factor)
+      const double g1 = (gxy - z * tk) * dt, g2 = (gxz + y * tk) * dt;
       UpdateStressBeam(b.mat, ps, ef, g1, g2, b.shear_factor, dt);
     }
     N += A * ps.s[0];

@@ -238,6 +238,24 @@ void BeamSectionPoints(const Section& sec, Block& b) {
     b.sec_iy += b.sec_w[k] * b.sec_z[k] * b.sec_z[k];
     b.sec_iz += b.sec_w[k] * b.sec_y[k] * b.sec_y[k];
   }
+  // Saint-Venant torsion constant J: the fibres' shear strains from the twist, γ = r θ', would
+  // give κ × the polar moment Σ w r² (1.12 × Bredt's J for the 60 × 60 × 5 box, 0.99 × Saint-
+  // Venant's for a square bar, 4.2 × for a 4:1 flat bar). Thin-walled box (Bredt):
+  // J = 4 A_m² w / s_m with the mid-line area A_m = (ts1 − w)(tt1 − w) and perimeter s_m;
+  // rectangle a × c (a ≥ c): J = β a c³, β = 1/3 − 0.21 (c/a)(1 − (c/a)⁴/12) (Roark);
+  // tube: π (d_o⁴ − d_i⁴)/32.
+  double J = 0.0;
+  if (sec.shape == BeamShape::kRectangle) {
+    const double a = std::max(sec.ts1, sec.tt1), c = std::min(sec.ts1, sec.tt1), r = c / a;
+    J = (1.0 / 3.0 - 0.21 * r * (1.0 - r * r * r * r / 12.0)) * a * c * c * c;
+  } else if (sec.shape == BeamShape::kBox) {
+    const double am = (sec.ts1 - sec.wall) * (sec.tt1 - sec.wall), sm = 2.0 * ((sec.ts1 - sec.wall) + (sec.tt1 - sec.wall));
+    J = 4.0 * am * am * sec.wall / sm;
+  } else {
+    const double d4 = sec.ts1 * sec.ts1 * sec.ts1 * sec.ts1 - sec.ts2 * sec.ts2 * sec.ts2 * sec.ts2;
+    J = std::numbers::pi * d4 / 32.0;
+  }
+  b.torsion_factor = J / (b.shear_factor * (b.sec_iy + b.sec_iz));
 }
 
 }  // namespace
@@ -296,12 +314,12 @@ void Setup(Engine& eng, const Model& m) {
       const std::size_t ne = list.size();
       b.nodes_per_elem = kind == 0 ? 8 : kind == 1 ? 4 : 2;
       b.npts = kind == 1 ? sec.nip : 1;
+      b.shear_factor = sec.shear_factor > 0.0 ? sec.shear_factor : 5.0 / 6.0;
       if (kind == 3) {
         BeamSectionPoints(sec, b);
         b.npts = static_cast<int>(b.sec_w.size());
       }
       b.nip = b.npts;
-      b.shear_factor = sec.shear_factor > 0.0 ? sec.shear_factor : 5.0 / 6.0;
       b.thickness_update = m.controls.shell_thickness_update;
       GaussLegendre(b.nip, b.gauss_z, b.gauss_w);
       b.conn.resize(ne * static_cast<std::size_t>(b.nodes_per_elem));

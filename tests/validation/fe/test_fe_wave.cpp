@@ -172,3 +172,56 @@ TEST_CASE("beam bar on a rigid wall: wave speed, stress rho*c0*v0, restitution 1
   CHECK(r.summary.energy_ratio_min > 0.99);
   CHECK(r.summary.energy_ratio_max < 1.01);
 }
+
+TEST_CASE("box beam torsion: Saint-Venant (Bredt) J, not the polar moment (torsional oscillator)",
+          "[fe][validation][beam]") {
+  // One 1 m box beam (60 × 60 × 5 mm steel), node 1 clamped, node 2 free to twist only, given
+  // ω₀ = 1 rad/s about the axis: a torsional oscillator with k = G J/l and the node's lumped
+  // rotational inertia I = m_n (l²/8 + (I_y + I_z)/A), m_n = ρ A l/2 (the engine's lumping, the
+  // mid-line section: A = 2·60·5 + 2·50·5 mm², I_y = I_z = 2·5·60³/12 + 2·50·5·27.5² mm⁴). The kinetic
+  // energy first vanishes at T/4 = (π/2)√(I l/(G J)). Bredt's J = 4A_m² t/s_m = t (b − t)³ for the
+  // square box (8.32e-7 m⁴); the fibres' shear-corrected polar moment κ Σ w r² (9.30e-7 m⁴, the
+  // engine before) shortened T/4 by 5.4 %.
+  // Tolerance 1 %: the first KE minimum is interpolated between step samples (below) and the
+  // central difference at ωΔt ≈ 0.06 shifts the period by 0.02 %.
+  Model m;
+  const double l = 1.0, rho = 7850.0, E = 200e9, nu = 0.3;
+  const Index mat = mesh::AddMaterial(m, mesh::Elastic(rho, E, nu));
+  const Index part = mesh::AddPart(m, mesh::AddSection(m, mesh::BoxBeamSection(0.06, 0.005, 3)), mat);
+  mesh::AddBeamLine(m, part, 1, l);
+  Spc clamp;
+  clamp.nodes = {0};
+  clamp.dof = {true, true, true, true, true, true};
+  Spc twist_only;
+  twist_only.nodes = {1};
+  twist_only.dof = {true, true, true, false, true, true};
+  m.spcs = {clamp, twist_only};
+  InitialVelocity iv;
+  iv.nodes = {1};
+  iv.omega = {1.0, 0.0, 0.0};
+  iv.center = {l, 0.0, 0.0};
+  m.initial_velocities.push_back(iv);
+  const double A = 2 * 0.06 * 0.005 + 2 * 0.05 * 0.005;
+  const double Iy = 2 * 0.005 * std::pow(0.06, 3) / 12.0 + 2 * 0.05 * 0.005 * 0.0275 * 0.0275;
+  const double I = rho * A * l / 2.0 * (l * l / 8.0 + 2.0 * Iy / A);
+  const double J = 0.005 * std::pow(0.055, 3), G = E / (2.0 * (1.0 + nu));
+  const double quarter = 0.5 * std::numbers::pi * std::sqrt(I * l / (G * J));
+  m.controls.end_time = 2.0 * quarter;
+  m.output.glstat_dt = quarter / 200.0;
+  const RunResult r = Run(m);
+  REQUIRE(r.summary.normal());
+  // first minimum of the sampled KE, refined by the parabola through it and its neighbours
+  // (KE ∝ sin²ω(t − T/4) is quadratic about its zero; samples are one step, Δt ≈ T/100, apart)
+  std::size_t k = 1;
+  while (k + 1 < r.energies.size() && r.energies.kinetic[k + 1] < r.energies.kinetic[k]) ++k;
+  REQUIRE(k + 1 < r.energies.size());
+  const double t0 = r.energies.time[k - 1], t1 = r.energies.time[k], t2 = r.energies.time[k + 1];
+  const double e0 = r.energies.kinetic[k - 1], e1 = r.energies.kinetic[k], e2 = r.energies.kinetic[k + 1];
+  const double num = (t1 - t0) * (t1 - t0) * (e1 - e2) - (t1 - t2) * (t1 - t2) * (e1 - e0);
+  const double den = (t1 - t0) * (e1 - e2) - (t1 - t2) * (e1 - e0);
+  const double t_min = t1 - 0.5 * num / den;
+  INFO("first KE minimum at " << t_min << " s (sample " << t1 << " s), expected " << quarter << " s");
+  CHECK(t_min == Approx(quarter).epsilon(0.01));
+  CHECK(e1 < 0.01 * r.energies.kinetic.front());
+  CHECK(r.summary.energy_ratio_max < 1.001);
+}
