@@ -598,7 +598,8 @@ ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
       const double ef = (eps - y * kz + z * ky) * dt;
       const double tk = b.torsion_factor * kx;  // twist with Saint-Venant's J (Block::torsion_factor)
       const double g1 = (gxy - z * tk) * dt, g2 = (gxz + y * tk) * dt;
-      UpdateStressBeam(b.mat, ps, ef, g1, g2, b.shear_factor, dt);
+      double* bk = b.back.empty() ? nullptr : &b.back[6 * (e * np + k)];
+      UpdateStressBeam(b.mat, ps, bk, ef, g1, g2, b.shear_factor, dt);
     }
     N += A * ps.s[0];
     My += A * ps.s[0] * z;

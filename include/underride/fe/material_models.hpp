@@ -233,16 +233,19 @@ inline void UpdateStressPlane(const MatParams& p, PointState& st, double* back, 
 /// trial σ* = σ + E Δε, τ* = τ + κG Δγ (engineering shear increments, κ the shear factor);
 /// J2 in this subspace, σ̄ = √(σ² + 3τ²); return along the normal: σ = σ*/(1 + E Δp/σ̄),
 /// τ = τ*/(1 + 3κG Δp/σ̄), with Δp solving σ̄(Δp)² = σ_y(ε̄ᵖ+Δp)² (safeguarded Newton).
-/// Effective strain rate √(ε̇² + γ̇²/3). Kinematic hardening of 003 is not applied in beams.
-inline void UpdateStressBeam(const MatParams& p, PointState& st, double de, double dgxy, double dgxz,
-                             double kappa, double dt) {
+/// Effective strain rate √(ε̇² + γ̇²/3). With 003's kinematic hardening (β < 1, `back` = the
+/// fibre's back stress, 6 slots of which 0, 3, 5 are used) the same return acts on s − α.
+inline void UpdateStressBeam(const MatParams& p, PointState& st, double* back, double de, double dgxy,
+                             double dgxz, double kappa, double dt) {
   const double E = p.E, G = kappa * p.G;
   st.s[0] += E * de;
   st.s[3] += G * dgxy;
   st.s[5] += G * dgxz;
   if (!p.plastic()) return;
   const double rate = dt > 0.0 ? std::sqrt(de * de + (dgxy * dgxy + dgxz * dgxz) / 3.0) / dt : 0.0;
-  const double sx = st.s[0], t2 = st.s[3] * st.s[3] + st.s[5] * st.s[5];
+  // relative stress ξ = s − α (α: the back stress of 003 with β < 1, on σ, τ_xy, τ_xz)
+  const double a0 = back ? back[0] : 0.0, a3 = back ? back[3] : 0.0, a5 = back ? back[5] : 0.0;
+  const double sx = st.s[0] - a0, t3 = st.s[3] - a3, t5 = st.s[5] - a5, t2 = t3 * t3 + t5 * t5;
   const double q = std::sqrt(sx * sx + 3.0 * t2);
   const bool visco = p.vp > 0.5;
   const double sy0 = YieldStress(p, st.eps_p, visco ? 0.0 : rate);
@@ -250,13 +253,19 @@ inline void UpdateStressBeam(const MatParams& p, PointState& st, double de, doub
     st.rate = rate;
     return;
   }
+  // Return along the flow direction (ξ_σ, 3ξ_τ)/q: Δε_σᵖ = Δε̄ᵖ ξ_σ/q, Δγᵖ = 3Δε̄ᵖ ξ_τ/q; the back
+  // stress moves by H Δε_σᵖ and (H/3) Δγᵖ with H = (1 − β) Eₚ (uniaxially dα = H dεᵖ, as in 3-D
+  // dα = ⅔ H dεᵖ), so ξ shrinks by (E + H) and (3G + H): ξ = ξ_trial / (1 + C Δε̄ᵖ/σ_y) with the
+  // isotropic yield σ_y (β Eₚ for 003) at the end of the step.
+  const double H = p.kinematic() ? (1.0 - p.beta) * p.Ep : 0.0;
+  const double ca = E + H, ct = 3.0 * G + H;
   auto f = [&](double dp) {
     const double sy = YieldStress(p, st.eps_p + dp, visco ? dp / dt : rate);
-    const double a = sx / (1.0 + E * dp / sy), b2 = t2 / ((1.0 + 3.0 * G * dp / sy) * (1.0 + 3.0 * G * dp / sy));
+    const double a = sx / (1.0 + ca * dp / sy), b2 = t2 / ((1.0 + ct * dp / sy) * (1.0 + ct * dp / sy));
     return std::sqrt(a * a + 3.0 * b2) - sy;
   };
-  double lo = 0.0, hi = q / std::min(E, 3.0 * G);
-  double dp = (q - sy0) / (std::max(E, 3.0 * G) + std::max(0.0, p.Ep));
+  double lo = 0.0, hi = q / std::min(ca, ct);
+  double dp = (q - sy0) / (std::max(ca, ct) + std::max(0.0, p.Ep));
   for (int it = 0; it < 60; ++it) {
     const double fv = f(dp);
     if (fv > 0.0) lo = dp; else hi = dp;
@@ -271,9 +280,15 @@ inline void UpdateStressBeam(const MatParams& p, PointState& st, double de, doub
     dp = next;
   }
   const double sy = YieldStress(p, st.eps_p + dp, visco ? dp / dt : rate);
-  st.s[0] = sx / (1.0 + E * dp / sy);
-  st.s[3] /= (1.0 + 3.0 * G * dp / sy);
-  st.s[5] /= (1.0 + 3.0 * G * dp / sy);
+  const double xs = sx / (1.0 + ca * dp / sy), x3 = t3 / (1.0 + ct * dp / sy), x5 = t5 / (1.0 + ct * dp / sy);
+  if (back) {
+    back[0] += H * dp * xs / sy;
+    back[3] += H * dp * x3 / sy;
+    back[5] += H * dp * x5 / sy;
+  }
+  st.s[0] = xs + (back ? back[0] : 0.0);
+  st.s[3] = x3 + (back ? back[3] : 0.0);
+  st.s[5] = x5 + (back ? back[5] : 0.0);
   st.eps_p += dp;
   st.rate = visco ? dp / dt : rate;
 }

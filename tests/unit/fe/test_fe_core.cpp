@@ -206,6 +206,24 @@ TEST_CASE("material 3 Cowper-Symonds and kinematic hardening", "[fe][unit]") {
   // elastic unloading range in σ_xx − σ_yy = 3G Δε: must be ≈ 2σ₀ (kinematic), not σ₀ + peak
   CHECK(3.0 * G * 1e-5 * elastic_steps == Approx(2.0 * 250e6).epsilon(0.02));
   CHECK(peak > 250e6);
+  // the same in a beam fibre (uniaxial σ): after loading past yield and reversing, the elastic
+  // range is 2σ₀ (β = 0) and the back stress carries the hardening, σ_peak − σ₀ = H ε̄ᵖ
+  mat.tangent = 20e9;  // enough hardening to tell kinematic (range 2σ₀) from isotropic (2σ_peak)
+  p = MakeMatParams(m, mat, nullptr);
+  PointState fb;
+  double fback[6] = {0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 50; ++i) UpdateStressBeam(p, fb, fback, 1e-4, 0.0, 0.0, 5.0 / 6.0, dt);
+  const double fpeak = fb.s[0], fep = fb.eps_p;
+  CHECK(fpeak - 250e6 == Approx(p.Ep * fep).epsilon(1e-6));
+  CHECK(fback[0] == Approx(p.Ep * fep).epsilon(1e-6));
+  int fsteps = 0;
+  while (fb.eps_p == fep && fsteps < 1000) {
+    UpdateStressBeam(p, fb, fback, -1e-5, 0.0, 0.0, 5.0 / 6.0, dt);
+    ++fsteps;
+  }
+  CHECK(200e9 * 1e-5 * fsteps == Approx(2.0 * 250e6).epsilon(0.01));
+  // without the back stress (isotropic, as before) the range would be 2σ_peak (650 MPa here)
+  CHECK(2.0 * fpeak > 1.25 * 2.0 * 250e6);
 }
 
 TEST_CASE("hex patch test: a linear velocity field gives uniform stress and no interior force",
