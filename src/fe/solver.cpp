@@ -1207,8 +1207,17 @@ struct Scalars {
   std::uint64_t nn, nslots, nblocks;
 };
 
-void WriteCheckpoint(Engine& eng, const std::string& path, const Scalars& sc) {
-  std::ofstream os(path, std::ios::binary);
+/// The histories and the VTU state list travel with the checkpoint, so that a restarted run's
+/// outputs are continuous even when the first run was killed before writing its files.
+struct HistoryRefs {
+  std::vector<const std::vector<double>*> columns;
+  std::vector<std::pair<double, std::string>>* states{nullptr};
+};
+
+void WriteCheckpoint(Engine& eng, const std::string& path, const Scalars& sc, const HistoryRefs& h) {
+  // written to a temporary file and renamed, so that a crash while writing keeps the last one
+  const std::string tmp = path + ".tmp";
+  std::ofstream os(tmp, std::ios::binary);
   if (!os) throw InputError(InputError::Detail{{path, 0}, "checkpoint_path", "cannot write checkpoint", "", "", "check the directory"});
   os.write(reinterpret_cast<const char*>(&kCheckpointMagic), sizeof kCheckpointMagic);
   os.write(reinterpret_cast<const char*>(&sc), sizeof sc);
@@ -1217,14 +1226,28 @@ void WriteCheckpoint(Engine& eng, const std::string& path, const Scalars& sc) {
     os.write(reinterpret_cast<const char*>(&w.v), sizeof w.v);
     os.write(reinterpret_cast<const char*>(&w.pending), sizeof w.pending);
   }
-  VisitState(eng, [&](auto& vec) {
+  auto put = [&](const auto& vec) {
     const std::uint64_t n = vec.size();
     os.write(reinterpret_cast<const char*>(&n), sizeof n);
     os.write(reinterpret_cast<const char*>(vec.data()), static_cast<std::streamsize>(n * sizeof(vec[0])));
-  });
+  };
+  VisitState(eng, put);
+  for (const std::vector<double>* c : h.columns) put(*c);
+  const std::uint64_t ns = h.states ? h.states->size() : 0;
+  os.write(reinterpret_cast<const char*>(&ns), sizeof ns);
+  for (std::uint64_t k = 0; k < ns; ++k) {
+    const auto& [t, name] = (*h.states)[k];
+    os.write(reinterpret_cast<const char*>(&t), sizeof t);
+    put(name);
+  }
+  os.close();
+  if (!os) throw InputError(InputError::Detail{{path, 0}, "checkpoint_path", "cannot write checkpoint", "", "", "check the disk space"});
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw InputError(InputError::Detail{{path, 0}, "checkpoint_path", "cannot write checkpoint", ec.message(), "", "check the directory"});
 }
 
-Scalars ReadCheckpoint(Engine& eng, const std::string& path) {
+Scalars ReadCheckpoint(Engine& eng, const std::string& path, const HistoryRefs& h) {
   std::ifstream is(path, std::ios::binary);
   auto bad = [&](const std::string& what) {
     return InputError(InputError::Detail{{path, 0}, "restart_from", what, "", "a checkpoint written by the same model", "rerun from the start"});
@@ -1253,14 +1276,29 @@ Scalars ReadCheckpoint(Engine& eng, const std::string& path) {
     is.read(reinterpret_cast<char*>(vec.data()), static_cast<std::streamsize>(n * sizeof(vec[0])));
   });
   if (!ok || !is) throw bad("checkpoint is truncated or belongs to a different model");
+  constexpr std::uint64_t kMaxLength = std::uint64_t{1} << 36;
+  auto get = [&](auto& vec) {
+    std::uint64_t n = 0;
+    is.read(reinterpret_cast<char*>(&n), sizeof n);
+    if (!is || n > kMaxLength) throw bad("checkpoint is truncated");
+    vec.resize(n);
+    is.read(reinterpret_cast<char*>(vec.data()), static_cast<std::streamsize>(n * sizeof(vec[0])));
+  };
+  for (const std::vector<double>* c : h.columns) get(*const_cast<std::vector<double>*>(c));  // the caller's own histories
+  std::uint64_t ns = 0;
+  is.read(reinterpret_cast<char*>(&ns), sizeof ns);
+  if (!is || ns > kMaxLength) throw bad("checkpoint is truncated");
+  for (std::uint64_t k = 0; k < ns; ++k) {
+    double t = 0.0;
+    std::string name;
+    is.read(reinterpret_cast<char*>(&t), sizeof t);
+    get(name);
+    if (h.states) h.states->emplace_back(t, name);
+  }
+  if (!is) throw bad("checkpoint is truncated");
   return sc;
 }
 
-struct Energies {
-  double ke{0}, ie{0}, hg{0};
-};
-
-/// Kinetic energy at integer time with v_{n+1} = v_{n+½} + ½ Δt_{n+½} a_{n+1}.
 /// Nodal velocities and accelerations at t_{n+1} for the outputs. Inside the loop the outputs
 /// are taken after the step's velocity update and constraints (rigid walls, rigid bodies), from
 /// v_{n+½} saved before it: v_{n+1} = ½(v_{n+½} + v_{n+3/2}), a_{n+1} = (v_{n+3/2} − v_{n+½})/Δt̄,
@@ -1458,8 +1496,19 @@ RunResult Run(const Model& m, const RunOptions& o) {
   double next_sample = 0.0, next_state = 0.0, next_matsum = 0.0, next_nodout = 0.0, next_rwforc = 0.0;
   double next_ckpt = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
   bool restarted = false;
+  const HistoryRefs history_refs = [&] {
+    HistoryRefs h;
+    for (const auto& cols : {res.energies.ColumnData(), res.parts.ColumnData(), res.nodes.ColumnData(), res.walls.ColumnData()})
+      h.columns.insert(h.columns.end(), cols.begin(), cols.end());
+    h.states = &states;
+    return h;
+  }();
   if (!o.restart_from.empty()) {
-    const Scalars sc = ReadCheckpoint(eng, o.restart_from);
+    const Scalars sc = ReadCheckpoint(eng, o.restart_from, history_refs);
+    for (double ratio : res.energies.energy_ratio) {
+      res.summary.energy_ratio_min = std::min(res.summary.energy_ratio_min, ratio);
+      res.summary.energy_ratio_max = std::max(res.summary.energy_ratio_max, ratio);
+    }
     eng.t = sc.t;
     dt = sc.dt;
     eng.dt0 = sc.dt0;
@@ -1808,7 +1857,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
       dt = dt_new;
       if (!o.checkpoint_path.empty() && eng.t >= next_ckpt - t_eps) {
         while (next_ckpt <= eng.t + t_eps) next_ckpt += o.checkpoint_every_s;
-        WriteCheckpoint(eng, o.checkpoint_path, scalars());
+        WriteCheckpoint(eng, o.checkpoint_path, scalars(), history_refs);
       }
       if (progress && (eng.cycle & 63) == 0) {
         const auto now = Clock::now();
@@ -1829,7 +1878,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
     for (const auto& v : snap.pv) snapshot_bytes += v.capacity() * sizeof(PointState);
   }
   if (!o.checkpoint_path.empty() && term == Termination::kEndTime && o.checkpoint_every_s <= 0.0)
-    WriteCheckpoint(eng, o.checkpoint_path, scalars());
+    WriteCheckpoint(eng, o.checkpoint_path, scalars(), history_refs);
 
   // summary, final state, files
   RunSummary& S = res.summary;

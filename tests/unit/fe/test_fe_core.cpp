@@ -349,6 +349,17 @@ TEST_CASE("results are identical for 1 and 2 threads and after checkpoint/restar
   for (std::size_t i = 0; i < r1.final_state.displacement.size(); ++i)
     for (std::size_t k = 0; k < 3; ++k) REQUIRE(r1.final_state.displacement[i][k] == rb.final_state.displacement[i][k]);
   CHECK(rb.energies.total.back() == r1.energies.total.back());
+  // the histories travel with the checkpoint: the restarted run's are the whole run's
+  REQUIRE(rb.energies.size() == r1.energies.size());
+  for (std::size_t i = 0; i < r1.energies.size(); ++i) {
+    REQUIRE(rb.energies.time[i] == r1.energies.time[i]);
+    REQUIRE(rb.energies.total[i] == r1.energies.total[i]);
+  }
+  REQUIRE(rb.parts.size() == r1.parts.size());
+  REQUIRE(rb.walls.size() == r1.walls.size());
+  for (std::size_t i = 0; i < r1.walls.size(); ++i) REQUIRE(rb.walls.fx[i] == r1.walls.fx[i]);
+  CHECK(rb.summary.energy_ratio_max == r1.summary.energy_ratio_max);
+  CHECK_FALSE(std::filesystem::exists(ck + ".tmp"));
   std::filesystem::remove(ck);
 }
 
