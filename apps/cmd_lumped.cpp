@@ -121,7 +121,10 @@ int Run(Args& args) {
   const lumped::LumpedCaseValues lv = lumped::LoadLumpedCaseValues(source, sets);
   const lumped::LumpedCase c = lumped::BuildLumpedCase(lv.values);
   const std::string name = lv.values.String("case.name");
-  if (!json && !quiet) std::printf("case: %s (%s), vehicle %s\n", source.c_str(), name.c_str(), lv.vehicle_path.c_str());
+  if (!json && !quiet) {
+    std::printf("case: %s (%s), vehicle %s\n", source.c_str(), name.c_str(), lv.vehicle_path.c_str());
+    if (!lv.calibration_path.empty()) std::printf("calibration: %s\n", lv.calibration_path.c_str());
+  }
   const lumped::LumpedResult r = lumped::SimulateLumpedImpact(c);
 
   std::string history_csv;

@@ -33,6 +33,11 @@ void AddFixedKeys(Schema& s) {
   // model.car and model.obstacle come with impact::ImpactSchema().
   s.Add({"lumped.vehicle", K::kString, "", "vehicle data file (masses, springs, connectivity), relative to the data directory or the case file", Str(kDefaultVehicle), {}});
   s.Add({"lumped.damping_ratio_mass", K::kString, "", "mass m in xi_c = C / (2 sqrt(k11 (m + m_b + m_d/3))): car (sum of the masses) or bumper (m_c4, as eq 4.8 puts m_c4 where eq 2.42 has m_c)", Str("car"), {"bumper", "car"}});
+  s.Add({"lumped.calibration", K::kString, "", "calibration file applied over the vehicle file (its [springs.*]/[masses.*] values and a [calibration] provenance table), relative to the data directory or the case file; \"\" = the vehicle file as it is", Str(""), {}});
+  s.Add({"calibration.name", K::kString, "", "calibration name", Str(""), {}});
+  s.Add({"calibration.description", K::kString, "", "free text", Str(""), {}});
+  s.Add({"calibration.source", K::kString, "", "provenance: fitted parameters, targets, tool", Str(""), {}});
+  s.Add({"calibration.targets", K::kString, "", "the target file the parameters were fitted to", Str(""), {}});
   s.Add({"vehicle.name", K::kString, "", "vehicle name", Str(""), {}});
   s.Add({"vehicle.description", K::kString, "", "free text", Str(""), {}});
   s.Add({"vehicle.source", K::kString, "", "provenance of the vehicle data", Str(""), {}});
@@ -161,9 +166,14 @@ LumpedCaseValues LoadLumpedCaseDocument(const toml::Value& doc, const std::strin
   if (const toml::Value* v = FindLeaf(case_leaves, "lumped.vehicle"); v != nullptr && v->is_string())
     vehicle = std::get<std::string>(v->data);
   if (const auto o = OverrideOf(overrides, "lumped.vehicle")) vehicle = *o;
+  std::string calibration;
+  if (const toml::Value* v = FindLeaf(case_leaves, "lumped.calibration"); v != nullptr && v->is_string())
+    calibration = std::get<std::string>(v->data);
+  if (const auto o = OverrideOf(overrides, "lumped.calibration")) calibration = *o;
   LumpedCaseValues out;
   out.vehicle_path = ResolvePath(vehicle, base_dir);
   const toml::Value vdoc = toml::ParseFile(out.vehicle_path);
+  if (!calibration.empty()) out.calibration_path = ResolvePath(calibration, base_dir);
 
   out.schema = std::make_unique<Schema>();
   out.schema->Merge(impact::ImpactSchema());
@@ -190,6 +200,9 @@ LumpedCaseValues LoadLumpedCaseDocument(const toml::Value& doc, const std::strin
                                         "a [masses] table, e.g. body = 750.0", ""});
   out.values = CaseValues(out.schema.get());
   out.values.Apply(vdoc);
+  // The calibration may change any key of the vehicle's masses and springs but add none: an
+  // unknown spring or mass there is an unknown key (named with its file:line and the nearest key).
+  if (!out.calibration_path.empty()) out.values.Apply(toml::ParseFile(out.calibration_path));
   out.values.Apply(doc);
   for (const auto& o : overrides) out.values.ApplyAssignment(o, "--set");
   return out;

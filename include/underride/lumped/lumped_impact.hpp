@@ -140,6 +140,7 @@ struct LumpedCaseValues {
   std::unique_ptr<Schema> schema;
   CaseValues values{nullptr};
   std::string vehicle_path;
+  std::string calibration_path;  ///< "" when the case names no lumped.calibration
 };
 
 /// True when a case (path or preset, plus `--set` overrides) is for this module: it names
@@ -155,9 +156,10 @@ ModelChoice PeekModel(const std::string& source, const std::vector<std::string>&
 /// The same for a parsed case document.
 bool IsLumpedDocument(const toml::Value& doc);
 
-/// Reads a lumped case: the case (file or preset), then its vehicle file (`lumped.vehicle`,
-/// relative to the data directory or the case file), then overrides. Every key of the vehicle
-/// file may be overridden in the case (calibration is a case-file change).
+/// Reads a lumped case: its vehicle file (`lumped.vehicle`, relative to the data directory or the
+/// case file), then the optional calibration file (`lumped.calibration`: values of the vehicle's
+/// keys and a [calibration] provenance table), then the case (file or preset), then overrides.
+/// Every key of the vehicle file may be overridden in the case (calibration is a case-file change).
 LumpedCaseValues LoadLumpedCaseValues(const std::string& source,
                                       const std::vector<std::string>& overrides = {});
 /// The same from an already parsed case document (Python dicts).

@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "underride/common/error.hpp"
 #include "underride/guard/guard_model.hpp"
@@ -71,7 +73,8 @@ TEST_CASE("closed form: one elastic-plastic spring against a rigid barrier", "[l
 
 TEST_CASE("energy balance of the 4-DOF car, rigid barrier and damped guard", "[lumped][unit]") {
   for (const char* preset : {"lumped-rigid-barrier", "lumped-guard-opt2", "lumped-crush-rigid-barrier",
-                             "lumped-crush-guard-opt"}) {
+                             "lumped-crush-guard-opt", "lumped-rigid-barrier-calibrated",
+                             "lumped-crush-rigid-barrier-calibrated"}) {
     INFO(preset);
     const auto lv = LoadLumpedCaseValues(preset);
     const LumpedCase c = BuildLumpedCase(lv.values);
@@ -230,6 +233,50 @@ TEST_CASE("tolerance convergence: the rigid-barrier measures settle as rtol tigh
   CHECK(rel(b.plastic_energy_total_frac, c.plastic_energy_total_frac) <=
         rel(a.plastic_energy_total_frac, c.plastic_energy_total_frac) + 1e-12);
   CHECK(c.energy_balance_error < b.energy_balance_error);
+}
+
+TEST_CASE("a calibration file applies over the vehicle file, under the case and --set", "[lumped][unit]") {
+  const std::string cal = "vehicles/calibration/kamal-lp-rigid-barrier.toml";
+  const auto plain = LoadLumpedCaseValues("lumped-rigid-barrier");
+  const auto calibrated = LoadLumpedCaseValues("lumped-rigid-barrier", {"lumped.calibration=" + cal});
+  CHECK(plain.calibration_path.empty());
+  CHECK(calibrated.calibration_path.find("kamal-lp-rigid-barrier.toml") != std::string::npos);
+  CHECK(plain.values.Number("springs.radiator.clearance_mm") == 100.0);
+  // The calibration changes exactly its keys; everything else is the vehicle file's.
+  const double c6 = calibrated.values.Number("springs.radiator.clearance_mm");
+  CHECK(c6 != 100.0);
+  CHECK(calibrated.values.Number("springs.sheet_metal.force_scale") != 1.0);
+  CHECK(calibrated.values.Number("springs.front_frame.force_scale") == 1.0);
+  CHECK(calibrated.values.String("calibration.name") == "kamal-lp-rigid-barrier");
+  const auto a = BuildLumpedCase(plain.values), b = BuildLumpedCase(calibrated.values);
+  CHECK(b.car.springs[5].law.clearance == Approx(c6 * 1e-3));
+  CHECK(b.car.springs[3].law.forward.y.back() ==
+        Approx(calibrated.values.Number("springs.sheet_metal.force_scale") * a.car.springs[3].law.forward.y.back()));
+  // The preset names the same file; --set still wins over it.
+  const auto preset = LoadLumpedCaseValues("lumped-rigid-barrier-calibrated", {"springs.radiator.clearance_mm=120"});
+  CHECK(preset.values.Number("springs.radiator.clearance_mm") == 120.0);
+  CHECK(preset.values.Number("springs.sheet_metal.clearance_mm") == calibrated.values.Number("springs.sheet_metal.clearance_mm"));
+  // The 5-DOF car takes the same calibration (shared spring names); its crush elements are untouched.
+  const auto five = LoadLumpedCaseValues("lumped-crush-rigid-barrier-calibrated");
+  CHECK(five.values.Number("springs.radiator.clearance_mm") == c6);
+  CHECK(five.values.Number("springs.crush_elements.force_scale") == 1.0);
+  // The resolved case names the calibration and reloads as the same case.
+  const auto again = LoadLumpedCaseDocument(toml::Parse(LumpedCaseToToml(preset.values), "<resolved>"), "", {});
+  CHECK(again.values.Number("springs.radiator.clearance_mm") == 120.0);
+  CHECK(again.values.String("lumped.calibration") == cal);
+  // A calibration cannot add a spring: an unknown key, named with its file:line.
+  const std::string bad = (std::filesystem::temp_directory_path() / "calibration_unknown_spring.toml").string();
+  std::ofstream(bad) << "[calibration]\nname = \"typo\"\n[springs.radiatr]\nclearance_mm = 150\n";
+  try {
+    (void)LoadLumpedCaseValues("lumped-rigid-barrier", {"lumped.calibration=" + bad});
+    FAIL("no error for a calibration with an unknown spring");
+  } catch (const InputError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("calibration_unknown_spring.toml:"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains("springs.radiatr.clearance_mm"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains("unknown key"));
+  }
+  // A missing file is an input error naming it.
+  CHECK_THROWS_AS(LoadLumpedCaseValues("lumped-rigid-barrier", {"lumped.calibration=vehicles/none.toml"}), InputError);
 }
 
 TEST_CASE("the resolved case reloads as the same case", "[lumped][unit]") {
