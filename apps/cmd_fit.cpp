@@ -37,8 +37,9 @@ int Run(Args& args) {
   if (!target)
     throw UsageError(InputError::Detail{{"underride fit", 0}, "--target", "missing option", "",
                                         "--target FILE", "see data/references/thesis-hil/targets.toml"});
-  const CaseValues base = impact::LoadCaseValues(source, sets);
-  optim::DirectImpactEvaluator model;
+  const optim::ModelCase mc = optim::LoadModelCase(source, sets);  // the model `underride impact` runs
+  const CaseValues& base = mc.values;
+  const optim::Evaluator& model = *mc.model;
   optim::FitProblem problem = optim::LoadFitProblem(*target, model.schema());
   if (!params.empty()) {
     problem.parameters.clear();
@@ -57,6 +58,7 @@ int Run(Args& args) {
   JsonWriter w;
   w.BeginObject();
   w.Field("status", optim::ToString(r.status));
+  w.Field("model", model.name());
   w.Key("parameters").BeginObject();
   for (std::size_t i = 0; i < n; ++i) w.Field(r.names[i], r.values[i]);
   w.EndObject();
@@ -116,7 +118,7 @@ int Run(Args& args) {
     for (std::size_t i = 0; i < n; ++i) optim::SetCaseNumber(fc, r.names[i], r.values[i], "fit");
     WriteText((std::filesystem::path(*out_dir) / "fitted.toml").string(),
               "# fitted by 'underride fit " + source + " --target " + *target + "' (" + optim::ToString(r.status) +
-                  ")\n" + fc.ToToml());
+                  ")\n" + model.CaseToml(fc));
   }
   if (json) {
     std::fputs(text.c_str(), stdout);

@@ -59,7 +59,7 @@ std::vector<double> ParseList(const std::string& opt, const std::string& text, s
   return out;
 }
 
-void PrintComparison(const optim::DesignResult& r, const optim::DesignProblem& p,
+void PrintComparison(const optim::DesignResult& r, const std::string& model_name,
                      const optim::DesignPoint* printed) {
   std::printf("\n  %-28s %14s %14s", "design variable", "start", "optimum");
   if (printed) std::printf(" %18s", "Table 3.3 printed");
@@ -85,10 +85,13 @@ void PrintComparison(const optim::DesignResult& r, const optim::DesignProblem& p
     const auto q = [](const optim::DesignPoint& d, const char* k) {
       return d.scenarios.empty() ? 0.0 : d.scenarios.front().performance.Quantity(k);
     };
+    // The rigid car's deceleration, or the lumped car's body deceleration.
+    const bool lumped = model_name == "lumped_impact";
+    const char* accel = lumped ? "body_accel_peak_ms2" : "accel_peak_ms2";
     row("peak intrusion (m)", q(r.start, "intrusion_max_m"), q(r.optimum, "intrusion_max_m"),
         printed ? q(pp, "intrusion_max_m") : 0.0);
-    row("peak deceleration (m/s^2)", q(r.start, "accel_peak_ms2"), q(r.optimum, "accel_peak_ms2"),
-        printed ? q(pp, "accel_peak_ms2") : 0.0);
+    row(lumped ? "peak body deceleration (m/s^2)" : "peak deceleration (m/s^2)", q(r.start, accel),
+        q(r.optimum, accel), printed ? q(pp, accel) : 0.0);
     row("re-impacts", q(r.start, "num_reimpacts"), q(r.optimum, "num_reimpacts"),
         printed ? q(pp, "num_reimpacts") : 0.0);
   }
@@ -96,7 +99,6 @@ void PrintComparison(const optim::DesignResult& r, const optim::DesignProblem& p
               r.optimum.feasible ? "yes" : "no");
   if (printed) std::printf(" %18s", printed->feasible ? "yes" : "no");
   std::printf("\n");
-  (void)p;
 }
 
 }  // namespace
@@ -122,8 +124,9 @@ int Run(Args& args) {
   const auto q = ParseList("--constraints", *constraints, 2);
   (void)optim::MakeSolver(solver);  // unknown names fail before any work
 
-  const CaseValues base = impact::LoadCaseValues(source, sets);
-  optim::DirectImpactEvaluator model;
+  const optim::ModelCase mc = optim::LoadModelCase(source, sets);  // the model `underride impact` runs
+  const CaseValues& base = mc.values;
+  const optim::Evaluator& model = *mc.model;
   optim::DesignProblem problem;
   problem.variables = optim::DefaultDesignVariables();
   if (!vars.empty()) {
@@ -162,8 +165,8 @@ int Run(Args& args) {
   if (stall) opt.stall_iterations = static_cast<int>(*stall);
   opt.progress = MakeProgress(solver, !json && !quiet);
   if (!json && !quiet)
-    std::printf("optimize: %s, solver %s, q = (%g, %g), weights = (%g, %g, %g), %zu variables, %zu scenario(s)\n",
-                source.c_str(), solver.c_str(), q[0], q[1], problem.weights.intrusion,
+    std::printf("optimize: %s (%s), solver %s, q = (%g, %g), weights = (%g, %g, %g), %zu variables, %zu scenario(s)\n",
+                source.c_str(), model.name().c_str(), solver.c_str(), q[0], q[1], problem.weights.intrusion,
                 problem.weights.acceleration, problem.weights.energy, problem.variables.size(),
                 std::max<std::size_t>(1, problem.scenarios.size()));
   std::fflush(stdout);  // the header before the progress lines on stderr
@@ -173,7 +176,7 @@ int Run(Args& args) {
   // The thesis's printed optimum evaluated by the same model (only for a matching set and the
   // default variables on a single scenario).
   std::optional<optim::DesignPoint> printed;
-  if (thesis_set > 0) {
+  if (thesis_set > 0 && model.name() == "rigid_impact") {
     const auto ts = optim::GetThesisConstraintSet(thesis_set);
     CaseValues pc = base;
     for (const auto& [k, v] : ts.printed_design) optim::SetCaseNumber(pc, k, v, "Table 3.3");
@@ -187,6 +190,7 @@ int Run(Args& args) {
   w.BeginObject();
   w.Field("status", optim::ToString(r.solver.status));
   w.Field("solver", r.solver.backend);
+  w.Field("model", model.name());
   w.Field("backend_status", r.solver.backend_status);
   WritePointFields(w, r.names, r.optimum);
   w.Field("evaluations", static_cast<long long>(r.solver.evaluations));
@@ -214,7 +218,7 @@ int Run(Args& args) {
     for (std::size_t i = 0; i < r.names.size(); ++i) optim::SetCaseNumber(oc, r.names[i], r.optimum.x[i], "optimum");
     WriteText((std::filesystem::path(*out_dir) / "optimum.toml").string(),
               "# optimum of 'underride optimize " + source + " --constraints " + *constraints + " --solver " +
-                  solver + "' (" + optim::ToString(r.solver.status) + ")\n" + oc.ToToml());
+                  solver + "' (" + optim::ToString(r.solver.status) + ")\n" + model.CaseToml(oc));
   }
   if (json) {
     std::fputs(text.c_str(), stdout);
@@ -222,7 +226,7 @@ int Run(Args& args) {
     std::printf("  status: %s (%s), %d iterations, %ld model runs, %.3f s\n",
                 optim::ToString(r.solver.status).c_str(), r.solver.backend_status.c_str(), r.solver.iterations,
                 r.solver.evaluations, r.solver.wall_time_s);
-    PrintComparison(r, problem, printed ? &*printed : nullptr);
+    PrintComparison(r, model.name(), printed ? &*printed : nullptr);
     if (out_dir) std::printf("  results written to %s/\n", out_dir->c_str());
   }
   return 0;

@@ -8,6 +8,7 @@
 #include "optim_report.hpp"
 #include "underride/common/csv.hpp"
 #include "underride/impact/impact_case.hpp"
+#include "underride/lumped/lumped_impact.hpp"
 
 namespace underride::app::cmd_pareto {
 
@@ -75,11 +76,25 @@ int Run(Args& args) {
     const int n = static_cast<int>(r[2]);
     for (int i = 0; i < n; ++i) eps.push_back(r[0] + (r[1] - r[0]) * i / (n - 1));
   }
-  const CaseValues base = impact::LoadCaseValues(source, sets);
-  const impact::ImpactCase c = impact::BuildImpactCase(base);
-  const double mass = c.car.mass + c.guard.beam_mass + c.guard.arm_mass / 3.0;
-  const double v1 = c.car.mass * c.impact.speed / mass;  // after the plastic impact (MODEL.md §3)
-  optim::DirectImpactEvaluator model;
+  const optim::ModelCase mc = optim::LoadModelCase(source, sets);  // the model `underride impact` runs
+  const CaseValues& base = mc.values;
+  const optim::Evaluator& model = *mc.model;
+  // The work-energy bound a_max >= v1^2 / (2 x_max) holds for the rigid car (v1 after the plastic
+  // impact, MODEL.md §3); a lumped car's body is not rigid, so its front has no such column.
+  const bool rigid = model.name() == "rigid_impact";
+  double v0 = 0.0, v1 = 0.0, wheelbase = 0.0;
+  if (rigid) {
+    const impact::ImpactCase c = impact::BuildImpactCase(base);
+    const double mass = c.car.mass + c.guard.beam_mass + c.guard.arm_mass / 3.0;
+    v0 = c.impact.speed;
+    v1 = c.car.mass * c.impact.speed / mass;
+    wheelbase = c.car.wheelbase;
+  } else {
+    const lumped::LumpedCase c = lumped::BuildLumpedCase(base);
+    v0 = c.speed;
+    wheelbase = c.car.wheelbase;
+  }
+  const char* accel_key = rigid ? "accel_peak_ms2" : "body_accel_peak_ms2";
   std::vector<optim::DesignVariable> variables = optim::DefaultDesignVariables();
   if (!vars.empty()) {
     variables.clear();
@@ -88,8 +103,8 @@ int Run(Args& args) {
   optim::SolverOptions opt;
   opt.progress = MakeProgress(solver, !json && !quiet);
   if (!json && !quiet)
-    std::printf("pareto: %s, solver %s, %zu points, %zu variables; v0 = %.3f m/s, v1 = %.3f m/s\n",
-                source.c_str(), solver.c_str(), eps.size(), variables.size(), c.impact.speed, v1);
+    std::printf("pareto: %s (%s), solver %s, %zu points, %zu variables; v0 = %.3f m/s, v1 = %.3f m/s\n",
+                source.c_str(), model.name().c_str(), solver.c_str(), eps.size(), variables.size(), v0, v1);
   std::fflush(stdout);
   std::size_t done = 0;
   const auto on_point = [&](const optim::ParetoPoint& p) {
@@ -102,17 +117,19 @@ int Run(Args& args) {
   const auto front = optim::SweepPareto(variables, eps, base, model, solver, opt, on_point);
 
   std::vector<std::string> names = {"epsilon", "intrusion_limit_m", "feasible", "mu_d", "mu_a", "mu_e",
-                                    "intrusion_max_m", "accel_peak_ms2", "bound_accel_ms2", "evaluations",
-                                    "wall_time_s"};
+                                    "intrusion_max_m", accel_key};
+  if (rigid) names.emplace_back("bound_accel_ms2");
+  names.insert(names.end(), {"evaluations", "wall_time_s"});
   for (const auto& v : variables) names.push_back(v.key);
   std::vector<std::vector<double>> cols(names.size());
   for (const auto& p : front) {
     const auto& o = p.result.optimum;
     const auto& perf = o.scenarios.front().performance;
     const double x = perf.Quantity("intrusion_max_m");
-    std::vector<double> row = {p.epsilon, p.epsilon * c.car.wheelbase, o.feasible ? 1.0 : 0.0, o.mu_d, o.mu_a,
-                               o.mu_e, x, perf.Quantity("accel_peak_ms2"), x > 0 ? v1 * v1 / (2.0 * x) : 0.0,
-                               static_cast<double>(p.result.solver.evaluations), p.result.solver.wall_time_s};
+    std::vector<double> row = {p.epsilon, p.epsilon * wheelbase, o.feasible ? 1.0 : 0.0, o.mu_d, o.mu_a,
+                               o.mu_e, x, perf.Quantity(accel_key)};
+    if (rigid) row.push_back(x > 0 ? v1 * v1 / (2.0 * x) : 0.0);
+    row.insert(row.end(), {static_cast<double>(p.result.solver.evaluations), p.result.solver.wall_time_s});
     for (double xv : o.x) row.push_back(xv);
     for (std::size_t k = 0; k < row.size(); ++k) cols[k].push_back(row[k]);
   }
@@ -148,11 +165,17 @@ int Run(Args& args) {
     w.EndArray().EndObject();
     std::fputs((w.str() + "\n").c_str(), stdout);
   } else if (!quiet) {
-    std::printf("\n  %8s %10s %10s %12s %12s %8s %9s\n", "eps", "x_max (m)", "mu_a", "a_max m/s2", "bound m/s2",
-                "mu_e", "feasible");
-    for (std::size_t i = 0; i < front.size(); ++i)
-      std::printf("  %8.4f %10.4f %10.4f %12.2f %12.2f %8.4f %9s\n", cols[0][i], cols[6][i], cols[4][i], cols[7][i],
-                  cols[8][i], cols[5][i], cols[2][i] > 0.5 ? "yes" : "no");
+    std::printf("\n  %8s %10s %10s %12s %12s %8s %9s\n", "eps", "x_max (m)", "mu_a", "a_max m/s2",
+                rigid ? "bound m/s2" : "", "mu_e", "feasible");
+    for (std::size_t i = 0; i < front.size(); ++i) {
+      std::printf("  %8.4f %10.4f %10.4f %12.2f ", cols[0][i], cols[6][i], cols[4][i], cols[7][i]);
+      if (rigid) {
+        std::printf("%12.2f", cols[8][i]);
+      } else {
+        std::printf("%12s", "");
+      }
+      std::printf(" %8.4f %9s\n", cols[5][i], cols[2][i] > 0.5 ? "yes" : "no");
+    }
     if (out_dir) std::printf("  results written to %s/\n", out_dir->c_str());
   }
   return 0;

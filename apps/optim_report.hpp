@@ -40,7 +40,9 @@ inline void WritePointFields(JsonWriter& w, const std::vector<std::string>& name
     for (const auto& [k, v] : s.performance.quantities)
       if (k == "intrusion_max_m" || k == "accel_peak_ms2" || k == "separation_time_s" ||
           k == "rebound_velocity_ms" || k == "num_reimpacts" || k == "reached_limit" || k == "impact_loss_j" ||
-          k == "damper_energy_j" || k == "energy_dissipated_frac")
+          k == "damper_energy_j" || k == "energy_dissipated_frac" || k == "body_accel_peak_ms2" ||
+          k == "bumper_force_peak_n" || k == "event_duration_s" || k == "body_displacement_max_m" ||
+          k == "plastic_energy_total_frac" || k == "yaw_max_deg" || k == "friction_energy_frac")
         w.Field(k, v);
     w.EndObject();
   }

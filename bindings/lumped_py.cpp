@@ -136,6 +136,10 @@ pyb::dict MeasuresDict(const crush::CrushMeasures& m) {
 
 }  // namespace
 
+lumped::LumpedCaseValues ResolveLumpedPyCase(const pyb::object& case_obj, const pyb::object& overrides) {
+  return ResolveLumped(case_obj, overrides);
+}
+
 bool IsLumpedPyCase(const pyb::object& case_obj, const pyb::object& overrides) {
   std::string car, obstacle;
   if (pyb::isinstance<pyb::dict>(case_obj)) {

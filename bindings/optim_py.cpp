@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "case_conversion.hpp"
+#include "lumped_dispatch.hpp"
 #include "underride/impact/impact_case.hpp"
 #include "underride/optim/design_optimizer.hpp"
 #include "underride/optim/fit.hpp"
@@ -12,19 +13,19 @@
 namespace underride::py {
 namespace {
 
-CaseValues OptimCase(const pyb::object& case_obj, const pyb::object& overrides) {
-  CaseValues values(&impact::ImpactSchema());
-  if (pyb::isinstance<pyb::str>(case_obj) || pyb::hasattr(case_obj, "__fspath__")) {
-    values = impact::LoadCaseValues(pyb::str(case_obj).cast<std::string>());
-  } else if (pyb::isinstance<pyb::dict>(case_obj)) {
-    ApplyDict(values, case_obj.cast<pyb::dict>());
-  } else if (!case_obj.is_none()) {
-    throw InputError(InputError::Detail{{"<python>", 0}, "case", "unsupported case type",
-                                        std::string(pyb::str(case_obj.get_type())),
-                                        "a path, a preset name, a dict or None", ""});
+/// The case and the model that runs it, chosen as `underride.impact()` chooses (lumped-car cases
+/// through the lumped model, others through the rigid car, direct or oblique).
+optim::ModelCase OptimCase(const pyb::object& case_obj, const pyb::object& overrides) {
+  optim::ModelCase mc;
+  if (IsLumpedPyCase(case_obj, overrides)) {
+    lumped::LumpedCaseValues lv = ResolveLumpedPyCase(case_obj, overrides);
+    mc.values = std::move(lv.values);  // refers to *lv.schema, which the evaluator now owns
+    mc.model = std::make_unique<optim::LumpedImpactEvaluator>(std::move(lv.schema));
+    return mc;
   }
-  ApplyOverrides(values, overrides);
-  return values;
+  mc.model = std::make_unique<optim::RigidImpactEvaluator>();
+  mc.values = ResolveCase(impact::ImpactSchema(), &impact::LoadCaseValues, case_obj, overrides);
+  return mc;
 }
 
 std::vector<optim::DesignVariable> Variables(const pyb::object& vars) {
@@ -70,8 +71,9 @@ pyb::dict PointDict(const std::vector<std::string>& names, const optim::DesignPo
   return d;
 }
 
-pyb::dict ResultDict(const optim::DesignResult& r) {
+pyb::dict ResultDict(const optim::DesignResult& r, const std::string& model) {
   pyb::dict d = PointDict(r.names, r.optimum);
+  d["model"] = model;
   d["status"] = optim::ToString(r.solver.status);
   d["solver"] = r.solver.backend;
   d["backend_status"] = r.solver.backend_status;
@@ -82,11 +84,11 @@ pyb::dict ResultDict(const optim::DesignResult& r) {
   return d;
 }
 
-std::vector<optim::Scenario> Scenarios(const pyb::object& obj, optim::Aggregate& agg) {
+std::vector<optim::Scenario> Scenarios(const pyb::object& obj, const Schema& schema, optim::Aggregate& agg) {
   std::vector<optim::Scenario> out;
   if (obj.is_none()) return out;
   if (pyb::isinstance<pyb::str>(obj) || pyb::hasattr(obj, "__fspath__")) {
-    auto set = optim::LoadScenarios(pyb::str(obj).cast<std::string>(), impact::ImpactSchema());
+    auto set = optim::LoadScenarios(pyb::str(obj).cast<std::string>(), schema);
     agg = set.aggregate;
     return set.scenarios;
   }
@@ -122,7 +124,9 @@ void Bind_optim(pyb::module_& m) {
          const pyb::object& weights, const pyb::object& variables, const pyb::object& scenarios,
          const std::string& aggregate, const pyb::object& overrides, const pyb::object& start,
          int max_iterations, int starts) {
-        const CaseValues base = OptimCase(case_obj, overrides);
+        const optim::ModelCase mc = OptimCase(case_obj, overrides);
+        const CaseValues& base = mc.values;
+        const optim::Evaluator& model = *mc.model;
         optim::DesignProblem p;
         p.variables = Variables(variables);
         p.limits = {q1, q2};
@@ -138,19 +142,18 @@ void Bind_optim(pyb::module_& m) {
           throw InputError(InputError::Detail{{"<python>", 0}, "aggregate", "unknown aggregate", aggregate,
                                               "'expected' or 'worst_case'", ""});
         p.aggregate = aggregate == "worst_case" ? optim::Aggregate::kWorstCase : optim::Aggregate::kExpected;
-        p.scenarios = Scenarios(scenarios, p.aggregate);
+        p.scenarios = Scenarios(scenarios, model.schema(), p.aggregate);
         std::vector<double> x0;
         if (!start.is_none()) x0 = start.cast<std::vector<double>>();
         optim::SolverOptions o;
         o.max_iterations = max_iterations;
         o.starts = starts;
-        optim::DirectImpactEvaluator model;
         optim::DesignResult r;
         {
           pyb::gil_scoped_release release;
           r = optim::OptimizeDesign(p, base, model, solver, o, x0);
         }
-        return ResultDict(r);
+        return ResultDict(r, model.name());
       },
       pyb::arg("case"), pyb::arg("q1"), pyb::arg("q2"), pyb::arg("solver") = "ipopt",
       pyb::arg("weights") = pyb::none(), pyb::arg("variables") = pyb::none(),
@@ -162,7 +165,9 @@ void Bind_optim(pyb::module_& m) {
       "evaluate_design",
       [](const pyb::object& case_obj, const pyb::dict& design, double q1, double q2,
          const pyb::object& weights, const pyb::object& overrides) {
-        const CaseValues base = OptimCase(case_obj, overrides);
+        const optim::ModelCase mc = OptimCase(case_obj, overrides);
+        const CaseValues& base = mc.values;
+        const optim::Evaluator& model = *mc.model;
         optim::DesignProblem p;
         for (const auto& [k, v] : design) {
           const double x = v.cast<double>();
@@ -174,7 +179,6 @@ void Bind_optim(pyb::module_& m) {
           const auto w = weights.cast<std::vector<double>>();
           if (w.size() == 3) p.weights = {w[0], w[1], w[2]};
         }
-        optim::DirectImpactEvaluator model;
         optim::DesignNlp nlp(p, base, model);
         std::vector<double> x;
         std::vector<std::string> names;
@@ -197,9 +201,10 @@ void Bind_optim(pyb::module_& m) {
       "pareto_front",
       [](const pyb::object& case_obj, const std::vector<double>& eps, const std::string& solver,
          const pyb::object& variables, const pyb::object& overrides) {
-        const CaseValues base = OptimCase(case_obj, overrides);
+        const optim::ModelCase mc = OptimCase(case_obj, overrides);
+        const CaseValues& base = mc.values;
+        const optim::Evaluator& model = *mc.model;
         const auto vars = Variables(variables);
-        optim::DirectImpactEvaluator model;
         std::vector<optim::ParetoPoint> front;
         {
           pyb::gil_scoped_release release;
@@ -207,7 +212,7 @@ void Bind_optim(pyb::module_& m) {
         }
         pyb::list out;
         for (const auto& pt : front) {
-          pyb::dict d = ResultDict(pt.result);
+          pyb::dict d = ResultDict(pt.result, model.name());
           d["epsilon"] = pt.epsilon;
           out.append(d);
         }
@@ -220,10 +225,11 @@ void Bind_optim(pyb::module_& m) {
       "fit_parameters",
       [](const pyb::object& case_obj, const std::string& target_file, const pyb::object& parameters,
          const pyb::object& overrides) {
-        const CaseValues base = OptimCase(case_obj, overrides);
-        optim::FitProblem p = optim::LoadFitProblem(target_file, impact::ImpactSchema());
+        const optim::ModelCase mc = OptimCase(case_obj, overrides);
+        const CaseValues& base = mc.values;
+        const optim::Evaluator& model = *mc.model;
+        optim::FitProblem p = optim::LoadFitProblem(target_file, model.schema());
         if (!parameters.is_none()) p.parameters = Variables(parameters);
-        optim::DirectImpactEvaluator model;
         optim::FitResult r;
         {
           pyb::gil_scoped_release release;
@@ -248,6 +254,7 @@ void Bind_optim(pyb::module_& m) {
         }
         d["residuals"] = res;
         d["model"] = model_vals;
+        d["model_name"] = model.name();
         d["measured"] = measured;
         d["cost"] = r.cost;
         d["start_cost"] = r.start_cost;

@@ -65,12 +65,13 @@ def pareto(case: Any, mu_d: Sequence[float], solver: str = "nlopt_slsqp",
 
 def pareto_table(front: Sequence[Mapping]) -> dict:
     """Columns (numpy arrays) of a ``pareto()`` result, in the layout of ``pareto.csv``:
-    epsilon, feasible, mu_d, mu_a, mu_e, intrusion_max_m, accel_peak_ms2 — ready for
-    ``plot_pareto``."""
+    epsilon, feasible, mu_d, mu_a, mu_e, intrusion_max_m, accel_peak_ms2 (a lumped car:
+    body_accel_peak_ms2) — ready for ``plot_pareto``."""
     import numpy as np
 
-    cols: dict = {k: [] for k in ("epsilon", "feasible", "mu_d", "mu_a", "mu_e", "intrusion_max_m",
-                                  "accel_peak_ms2")}
+    lumped = bool(front) and front[0].get("model") == "lumped_impact"
+    accel = "body_accel_peak_ms2" if lumped else "accel_peak_ms2"
+    cols: dict = {k: [] for k in ("epsilon", "feasible", "mu_d", "mu_a", "mu_e", "intrusion_max_m", accel)}
     for p in front:
         summary = p["scenarios"][0]["summary"]
         cols["epsilon"].append(p["epsilon"])
@@ -78,7 +79,7 @@ def pareto_table(front: Sequence[Mapping]) -> dict:
         for k in ("mu_d", "mu_a", "mu_e"):
             cols[k].append(p[k])
         cols["intrusion_max_m"].append(summary["intrusion_max_m"])
-        cols["accel_peak_ms2"].append(summary["accel_peak_ms2"])
+        cols[accel].append(summary[accel])
     return {k: np.asarray(v, dtype=float) for k, v in cols.items()}
 
 

@@ -20,14 +20,16 @@ THESIS_TABLE_3_3 = [(0.300, 312.8), (0.398, 235.4), (0.600, 156.2)]
 
 def plot_pareto(table: dict, path: str | None = None, title: str = ""):
     """Peak acceleration against intrusion of the epsilon-constraint front (thesis Fig 3.28), with
-    the closed-form bound a >= v1^2 / (2 x) and Table 3.3's printed optima."""
+    the closed-form bound a >= v1^2 / (2 x) and Table 3.3's printed optima (rigid car); a lumped
+    car's front (column body_accel_peak_ms2) shows its body deceleration, without either."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     x = np.asarray(table["intrusion_max_m"], dtype=float)
-    a = np.asarray(table["accel_peak_ms2"], dtype=float)
+    lumped = "body_accel_peak_ms2" in table
+    a = np.asarray(table["body_accel_peak_ms2" if lumped else "accel_peak_ms2"], dtype=float)
     feas = np.asarray(table["feasible"], dtype=float) > 0.5
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     ax.plot(x[feas], a[feas], "ko-", label="optimal guard (this model)")
@@ -37,10 +39,11 @@ def plot_pareto(table: dict, path: str | None = None, title: str = ""):
         xb = np.linspace(max(0.05, 0.8 * np.nanmin(x)), 1.05 * max(np.nanmax(x), 0.6), 200)
         v1sq = float(np.nanmedian(np.asarray(table["bound_accel_ms2"]) * 2.0 * x))
         ax.plot(xb, v1sq / (2.0 * xb), "k:", label=r"bound $v_1^2/(2x)$ (constant deceleration)")
-    tx, ta = zip(*THESIS_TABLE_3_3)
-    ax.plot(tx, ta, "s", mfc="none", mec="0.4", ms=8, label="Table 3.3 printed optima (thesis)")
+    if not lumped:
+        tx, ta = zip(*THESIS_TABLE_3_3)
+        ax.plot(tx, ta, "s", mfc="none", mec="0.4", ms=8, label="Table 3.3 printed optima (thesis)")
     ax.set_xlabel("maximum intrusion (m)")
-    ax.set_ylabel("peak car deceleration (m/s$^2$)")
+    ax.set_ylabel("peak body deceleration (m/s$^2$)" if lumped else "peak car deceleration (m/s$^2$)")
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize=8)
     if title:

@@ -4,16 +4,49 @@
 
 #include "underride/common/error.hpp"
 #include "underride/impact/direct_impact.hpp"
+#include "underride/impact/impact_case.hpp"
+#include "underride/impact/oblique_impact.hpp"
+#include "underride/lumped/lumped_impact.hpp"
 
 namespace underride::optim {
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  return known;
+}
+
+InputError UnknownColumn(const std::string& column, const std::vector<std::string>& names) {
+  return InputError(InputError::Detail{{}, column, "unknown history column", "'" + column + "'",
+                                       "one of: " + JoinNames(names), ""});
+}
+
+/// The rigid-car case as the optimiser runs it: BDF unless the case names a method.
+impact::ImpactCase RigidCase(const CaseValues& values, bool history) {
+  impact::ImpactCase c = impact::BuildImpactCase(values);
+  c.solver.record_history = history;
+  // The free guard after separation, with blow-off damping on a light guard, is stiff: BDF takes
+  // ~8x fewer steps than Adams there (504 vs 4019 at xi_c = 2) for the same summary to 1e-7.
+  // A case that names solver.method keeps its choice.
+  if (!values.Has("solver.method")) c.solver.method = ode::CvodeMethod::kBdf;
+  return c;
+}
+
+/// μ_d charged with the car's kinetic energy left at the guard's limit (see the header).
+double ChargedIntrusion(double mu_d, bool limit, double ke_final, double ke_initial) {
+  return mu_d + (limit && ke_initial > 0.0 ? ke_final / ke_initial : 0.0);
+}
+
+}  // namespace
 
 double Performance::Quantity(const std::string& name) const {
   for (const auto& [k, v] : quantities)
     if (k == name) return v;
-  std::string known;
-  for (const auto& [k, v] : quantities) known += (known.empty() ? "" : ", ") + k;
+  std::vector<std::string> names;
+  for (const auto& [k, v] : quantities) names.push_back(k);
   throw InputError(InputError::Detail{{}, name, "unknown model quantity", "'" + name + "'",
-                                      "one of: " + known, ""});
+                                      "one of: " + JoinNames(names), ""});
 }
 
 std::vector<double> Evaluator::EvaluateHistory(const CaseValues&, const std::string& column,
@@ -22,22 +55,8 @@ std::vector<double> Evaluator::EvaluateHistory(const CaseValues&, const std::str
                                       "a summary quantity target", ""});
 }
 
-std::vector<double> DirectImpactEvaluator::EvaluateHistory(const CaseValues& values, const std::string& column,
-                                                           const std::vector<double>& times) const {
-  const auto& names = impact::ImpactHistory::Columns();
-  const auto it = std::find(names.begin(), names.end(), column);
-  if (it == names.end()) {
-    std::string known;
-    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-    throw InputError(InputError::Detail{{}, column, "unknown history column", "'" + column + "'",
-                                        "one of: " + known, ""});
-  }
-  impact::ImpactCase c = impact::BuildImpactCase(values);
-  c.solver.record_history = true;
-  if (!values.Has("solver.method")) c.solver.method = ode::CvodeMethod::kBdf;
-  const impact::ImpactResult r = impact::SimulateDirectImpact(c);
-  const std::vector<double>& t = r.history.t;
-  const std::vector<double>& y = *r.history.ColumnData()[static_cast<std::size_t>(it - names.begin())];
+std::vector<double> SampleHistory(const std::vector<double>& t, const std::vector<double>& y,
+                                  const std::vector<double>& times) {
   UNDERRIDE_CHECK(!t.empty() && t.size() == y.size(), "empty or ragged history");
   std::vector<double> out;
   out.reserve(times.size());
@@ -56,25 +75,82 @@ std::vector<double> DirectImpactEvaluator::EvaluateHistory(const CaseValues& val
   return out;
 }
 
-const Schema& DirectImpactEvaluator::schema() const { return impact::ImpactSchema(); }
+// ---- rigid car -----------------------------------------------------------------------------
 
-Performance DirectImpactEvaluator::Evaluate(const CaseValues& values) const {
-  impact::ImpactCase c = impact::BuildImpactCase(values);
-  c.solver.record_history = false;
-  // The free guard after separation, with blow-off damping on a light guard, is stiff: BDF takes
-  // ~8x fewer steps than Adams there (504 vs 4019 at xi_c = 2) for the same summary to 1e-7.
-  // A case that names solver.method keeps its choice.
-  if (!values.Has("solver.method")) c.solver.method = ode::CvodeMethod::kBdf;
-  const impact::ImpactResult r = impact::SimulateDirectImpact(c);
+const Schema& RigidImpactEvaluator::schema() const { return impact::ImpactSchema(); }
+
+Performance RigidImpactEvaluator::Evaluate(const CaseValues& values) const {
+  const impact::ObliqueResult r = impact::SimulateImpact(RigidCase(values, false));
+  const auto& s = r.summary.base;
+  Performance p;
+  p.reached_limit = s.end_reason == "limit";
+  p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_car_final_j, s.ke_initial_j);
+  p.mu_a = s.mu_a;
+  p.mu_e = s.mu_e;
+  p.quantities = r.summary.Items();
+  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  return p;
+}
+
+std::vector<double> RigidImpactEvaluator::EvaluateHistory(const CaseValues& values, const std::string& column,
+                                                          const std::vector<double>& times) const {
+  const auto& names = impact::ObliqueHistory::Columns();
+  const auto it = std::find(names.begin(), names.end(), column);
+  if (it == names.end()) throw UnknownColumn(column, names);
+  const impact::ObliqueResult r = impact::SimulateImpact(RigidCase(values, true));
+  return SampleHistory(r.history.t, *r.history.ColumnData()[static_cast<std::size_t>(it - names.begin())], times);
+}
+
+// ---- lumped car ----------------------------------------------------------------------------
+
+LumpedImpactEvaluator::LumpedImpactEvaluator(std::unique_ptr<Schema> schema) : schema_(std::move(schema)) {
+  UNDERRIDE_CHECK(schema_ != nullptr, "lumped evaluator without a schema");
+}
+
+Performance LumpedImpactEvaluator::Evaluate(const CaseValues& values) const {
+  lumped::LumpedCase c = lumped::BuildLumpedCase(values);
+  c.solver.record_history = false;  // the summary does not depend on it (peaks at every step)
+  const lumped::LumpedResult r = lumped::SimulateLumpedImpact(c);
   const auto& s = r.summary;
   Performance p;
   p.reached_limit = s.end_reason == "limit";
-  p.mu_d = s.mu_d + (p.reached_limit && s.ke_initial_j > 0.0 ? s.ke_car_final_j / s.ke_initial_j : 0.0);
+  p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_final_j, s.ke_initial_j);
   p.mu_a = s.mu_a;
   p.mu_e = s.mu_e;
   p.quantities = s.Items();
+  for (const auto& [k, v] : s.plastic_energy_frac) p.quantities.emplace_back("plastic_energy_frac." + k, v);
+  for (const auto& [k, v] : s.plastic_energy_j) p.quantities.emplace_back("plastic_energy_j." + k, v);
   p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
   return p;
+}
+
+std::vector<double> LumpedImpactEvaluator::EvaluateHistory(const CaseValues& values, const std::string& column,
+                                                           const std::vector<double>& times) const {
+  lumped::LumpedCase c = lumped::BuildLumpedCase(values);
+  c.solver.record_history = true;
+  const lumped::LumpedResult r = lumped::SimulateLumpedImpact(c);
+  const auto& names = r.history.columns;
+  if (std::find(names.begin(), names.end(), column) == names.end()) throw UnknownColumn(column, names);
+  return SampleHistory(r.history.Column("t"), r.history.Column(column), times);
+}
+
+std::string LumpedImpactEvaluator::CaseToml(const CaseValues& values) const {
+  return lumped::LumpedCaseToToml(values);
+}
+
+// ---- choosing the model --------------------------------------------------------------------
+
+ModelCase LoadModelCase(const std::string& source, const std::vector<std::string>& overrides) {
+  ModelCase mc;
+  if (lumped::IsLumpedCase(source, overrides)) {
+    lumped::LumpedCaseValues lv = lumped::LoadLumpedCaseValues(source, overrides);
+    mc.values = std::move(lv.values);  // refers to *lv.schema, which the evaluator now owns
+    mc.model = std::make_unique<LumpedImpactEvaluator>(std::move(lv.schema));
+    return mc;
+  }
+  mc.model = std::make_unique<RigidImpactEvaluator>();
+  mc.values = impact::LoadCaseValues(source, overrides);
+  return mc;
 }
 
 }  // namespace underride::optim

@@ -122,3 +122,55 @@ def test_python_mirrors_cli(cli):
     assert f["status"] == "converged" and len(f["residuals"]) == 8
     with pytest.raises(Exception, match="unknown optimisation solver"):
         uo.optimize("thesis-arbitrary", constraints=(0.1, 1.0), solver="nope")
+
+
+LUMPED_TARGETS = """[fit]
+parameters = ["springs.front_frame.force_scale"]
+lower = [0.5]
+upper = [2.0]
+"""
+
+
+def test_lumped_case_routes_to_the_lumped_model(cli, tmp_path):
+    # Targets from the lumped car's own run with a 15 % stronger front frame; fitted from 1.0.
+    p = cli("impact", "--preset", "lumped-rigid-barrier", "--set", "springs.front_frame.force_scale=1.15", "--json")
+    assert p.returncode == 0, p.stderr
+    ref = json.loads(p.stdout)
+    text = LUMPED_TARGETS
+    for q in ("body_accel_peak_ms2", "event_duration_s", "body_displacement_max_m"):
+        text += f'[targets.{q}]\nquantity = "{q}"\nvalue = {ref[q]!r}\n'
+    text += f'[targets.frame]\nquantity = "plastic_energy_frac.front_frame"\nvalue = {ref["plastic_energy_frac"]["front_frame"]!r}\n'
+    targets = tmp_path / "lumped_targets.toml"
+    targets.write_text(text)
+    p = cli("fit", "--preset", "lumped-rigid-barrier", "--target", targets, "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["model"] == "lumped_impact" and d["status"] == "converged"
+    assert d["parameters"]["springs.front_frame.force_scale"] == pytest.approx(1.15, rel=1e-5)
+    f = uo.fit("lumped-rigid-barrier", str(targets))
+    assert f["model_name"] == "lumped_impact"
+    assert f["parameters"]["springs.front_frame.force_scale"] == pytest.approx(1.15, rel=1e-5)
+    # An unknown lumped quantity names the available ones.
+    targets.write_text(LUMPED_TARGETS + '[targets.x]\nquantity = "body_accel_peek_ms2"\nvalue = 1.0\n')
+    p = cli("fit", "--preset", "lumped-rigid-barrier", "--target", targets)
+    assert p.returncode == 2 and "body_accel_peak_ms2" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_oblique_scenarios_equal_underride_impact(cli, tmp_path):
+    scen = os.path.join(DATA, "scenarios", "oblique-50kmh-0-15-30.toml")
+    out = tmp_path / "obl"
+    p = cli("optimize", "--preset", "thesis-arbitrary", "--constraints", "0.15,0.8", "--var",
+            "damper.damping_ratio=0.1:2", "--var", "spring.k11=5e4:1e7", "--scenarios", scen, "--json", "--out", out)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["model"] == "rigid_impact"
+    assert [s["name"] for s in d["scenarios"]] == ["a0", "a15", "a30"]
+    assert d["mu_d"] <= 0.15 * (1 + 1e-6) and d["mu_a"] <= 0.8 * (1 + 1e-6)
+    # Each scenario re-run by `underride impact` on the written optimum: the evaluator uses BDF,
+    # the case Adams, both at rtol 1e-9, so they agree to the integration error (1e-5 relative).
+    for s, angle in zip(d["scenarios"], (0, 15, 30)):
+        q = cli("impact", out / "optimum.toml", "--set", f"impact.angle_deg={angle}", "--json")
+        assert q.returncode == 0, q.stderr
+        r = json.loads(q.stdout)
+        for k in ("mu_d", "mu_a", "mu_e", "yaw_max_deg", "intrusion_max_m"):
+            assert s[k] == pytest.approx(r[k], rel=1e-5, abs=1e-9), (angle, k)

@@ -45,7 +45,7 @@ FitProblem SyntheticProblem(const CaseValues& truth, const Evaluator& model) {
 }  // namespace
 
 TEST_CASE("fit recovers known spring parameters from consistent synthetic data", "[optim][validation]") {
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   CaseValues truth = impact::LoadCaseValues("thesis-hil-damper");
   truth.SetNumber("spring.k11", 3.0e5);
   truth.SetNumber("spring.k12", 5.0e7);
@@ -79,7 +79,7 @@ TEST_CASE("fit recovers known spring parameters from consistent synthetic data",
 }
 
 TEST_CASE("HIL guard spring identified from thesis 3.2.4 (preset thesis-hil-identified)", "[optim][validation]") {
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   const std::string dir = UNDERRIDE_TEST_DATA_DIR;
   const FitProblem p = LoadFitProblem(dir + "/references/thesis-hil/targets.toml", model.schema());
   REQUIRE(p.targets.size() == 8);
@@ -106,7 +106,7 @@ TEST_CASE("target files: errors cite file:line and the nearest key", "[optim]") 
                          "[targets.a]\nquantity = \"intrusion_max_m\"\nvalue = 0.1\n";
   CHECK_THROWS_WITH(LoadFitProblem(path.string(), impact::ImpactSchema()),
                     Catch::Contains("bounds do not match"));
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   FitProblem p;
   p.parameters = {{"spring.k11", 1e4, 1e6, ""}};
   p.targets = {Scalar("a", "intrusion_max", 0.1, 0.01, {})};
@@ -117,7 +117,7 @@ TEST_CASE("target files: errors cite file:line and the nearest key", "[optim]") 
 TEST_CASE("fit to a whole time history (car displacement) recovers the spring", "[optim][validation]") {
   // Synthetic "measurement": x(t) of the 1 m/s HIL impact with k11 = 3e5 N/m, k12 = 5e7 N/m^3 at
   // 41 times over the coupled phase, written as CSV next to a target file.
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   CaseValues truth = impact::LoadCaseValues("thesis-hil-damper");
   truth.SetNumber("spring.k11", 3.0e5);
   truth.SetNumber("spring.k12", 5.0e7);

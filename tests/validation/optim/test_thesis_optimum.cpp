@@ -42,7 +42,7 @@ double SpeedAfterImpact(const CaseValues& v) {
 TEST_CASE("Table 3.3 sets 1 and 2: feasible optimum no worse than the printed design (our model)",
           "[optim][validation]") {
   const CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   const double v1 = SpeedAfterImpact(base);
   for (int set : {1, 2}) {
     const DesignResult r = OptimizeDesign(ThesisProblem(set), base, model, "nlopt_slsqp");
@@ -68,7 +68,7 @@ TEST_CASE("Table 3.3 sets 1 and 2: feasible optimum no worse than the printed de
 
 TEST_CASE("Ipopt and NLopt SLSQP agree on the set-2 optimum", "[optim][validation][backend]") {
   const CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   SolverOptions o;
   o.max_iterations = 80;
   const DesignResult ip = OptimizeDesign(ThesisProblem(2), base, model, "ipopt", o);
@@ -90,7 +90,7 @@ TEST_CASE("Ipopt and NLopt SLSQP agree on the set-2 optimum", "[optim][validatio
 TEST_CASE("a design that reaches the 45 deg limit is charged its residual kinetic energy", "[optim]") {
   CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
   base.SetNumber("spring.k11", 1.0e5);  // Fig 3.17: k11 = 0.1e6 exceeds the 45 deg limit
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   const Performance p = model.Evaluate(base);
   REQUIRE(p.reached_limit);
   const double x = p.Quantity("intrusion_max_m");
@@ -101,7 +101,7 @@ TEST_CASE("a design that reaches the 45 deg limit is charged its residual kineti
 
 TEST_CASE("robust design: expected and worst-case aggregation over impact speeds", "[optim][validation]") {
   const CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   DesignProblem p;
   p.variables = {{"damper.damping_ratio", 0.1, 2.0, "xi_c"}, {"spring.k11", 1e5, 1e7, "k11"}};
   p.limits = {0.2, 1.5};
@@ -149,7 +149,7 @@ TEST_CASE("Table 3.3: the shipped optima meet every constraint and beat the prin
   // headers (set 3 needs multistart + Ipopt + SLSQP polish: its feasible region is a sliver, see
   // docs/optimisation.md). This guards them against model changes and checks the must-show claim.
   const std::string dir = std::string(UNDERRIDE_TEST_DATA_DIR) + "/references/thesis-table-3.3/";
-  const DirectImpactEvaluator model;
+  const RigidImpactEvaluator model;
   const CaseValues arbitrary = impact::LoadCaseValues("thesis-arbitrary");
   for (int set : {1, 2, 3}) {
     const CaseValues c = impact::LoadCaseValues(dir + "set" + std::to_string(set) + "-optimum.toml");
