@@ -2,41 +2,11 @@
 // the shipped presets. The car's curves are the reconstruction of MODEL.md §7 (features only: the
 // measured curves are not printed), so the comparison is "in kind": each tolerance below says why
 // it is what it is; docs/lumped.md explains every difference. No factor is tuned to the thesis.
-#include <catch2/catch.hpp>
-
-#include <map>
-#include <string>
-
-#include "underride/common/toml.hpp"
-#include "underride/lumped/lumped_impact.hpp"
+#include "thesis_reference.hpp"
 
 using namespace underride;
 using namespace underride::lumped;
-
-namespace {
-
-std::map<std::string, toml::Value> Reference() {
-  std::map<std::string, toml::Value> out;
-  const auto doc = toml::ParseFile(std::string(UNDERRIDE_TEST_DATA_DIR) + "/references/thesis-lumped/lp_results.toml");
-  for (auto& leaf : toml::Flatten(doc)) out[leaf.key] = leaf.value;
-  return out;
-}
-double Ref(const std::string& key) { return Reference().at(key).as_number(); }
-double RefAt(const std::string& key, std::size_t i) { return Reference().at(key).array().at(i).as_number(); }
-
-LumpedSummary Run(const std::string& preset, const std::vector<std::string>& sets = {}) {
-  const auto lv = LoadLumpedCaseValues(preset, sets);
-  return SimulateLumpedImpact(BuildLumpedCase(lv.values)).summary;
-}
-
-double Frac(const LumpedSummary& s, const std::string& spring) {
-  for (const auto& [k, v] : s.plastic_energy_frac)
-    if (k == spring) return v;
-  FAIL("no spring " << spring);
-  return 0.0;
-}
-
-}  // namespace
+using namespace underride::lumped::testing;
 
 TEST_CASE("4.5.1 / Figs 4.12-4.14: 4-DOF car into a rigid barrier at 50 km/h", "[lumped][validation]") {
   const LumpedSummary s = Run("lumped-rigid-barrier");
