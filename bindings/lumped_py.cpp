@@ -14,41 +14,32 @@
 namespace underride::py {
 namespace {
 
-/// The vehicle a dict case names ({"lumped": {"vehicle": ...}} or {"lumped.vehicle": ...}).
-std::string DictVehicle(const pyb::dict& d) {
-  if (d.contains("lumped.vehicle")) return pyb::str(d["lumped.vehicle"]).cast<std::string>();
-  if (d.contains("lumped")) {
-    const pyb::object l = d["lumped"];
-    if (pyb::isinstance<pyb::dict>(l) && l.cast<pyb::dict>().contains("vehicle"))
-      return pyb::str(l.cast<pyb::dict>()["vehicle"]).cast<std::string>();
-  }
-  return "";
-}
-
-/// model.<field> of a dict case ({"model": {"car": ...}} or {"model.car": ...}), "" if absent.
-std::string DictModel(const pyb::dict& d, const char* field) {
-  const std::string flat = std::string("model.") + field;
+/// <section>.<field> of a dict case ({"lumped": {"vehicle": ...}} or {"lumped.vehicle": ...}),
+/// "" if absent.
+std::string DictString(const pyb::dict& d, const char* section, const char* field) {
+  const std::string flat = std::string(section) + "." + field;
   if (d.contains(flat.c_str())) return pyb::str(d[flat.c_str()]).cast<std::string>();
-  if (d.contains("model")) {
-    const pyb::object m = d["model"];
+  if (d.contains(section)) {
+    const pyb::object m = d[section];
     if (pyb::isinstance<pyb::dict>(m) && m.cast<pyb::dict>().contains(field))
       return pyb::str(m.cast<pyb::dict>()[field]).cast<std::string>();
   }
   return "";
 }
+std::string DictModel(const pyb::dict& d, const char* field) { return DictString(d, "model", field); }
 
-/// model.<field> set by the overrides (dict or "key=value" strings), if any.
-std::optional<std::string> OverrideModel(const pyb::object& overrides, const char* field) {
+/// <section>.<field> set by the overrides (dict or "key=value" strings), if any.
+std::optional<std::string> OverrideString(const pyb::object& overrides, const char* section, const char* field) {
   if (overrides.is_none()) return std::nullopt;
   if (pyb::isinstance<pyb::dict>(overrides)) {
-    const std::string m = DictModel(overrides.cast<pyb::dict>(), field);
+    const std::string m = DictString(overrides.cast<pyb::dict>(), section, field);
     if (!m.empty()) return m;
     return std::nullopt;
   }
   std::vector<std::string> list;
   if (pyb::isinstance<pyb::str>(overrides)) list.push_back(overrides.cast<std::string>());
   else list = overrides.cast<std::vector<std::string>>();
-  const std::string prefix = std::string("model.") + field + "=";
+  const std::string prefix = std::string(section) + "." + field + "=";
   std::optional<std::string> out;
   for (const auto& o : list)
     if (o.rfind(prefix, 0) == 0) {
@@ -58,16 +49,25 @@ std::optional<std::string> OverrideModel(const pyb::object& overrides, const cha
     }
   return out;
 }
+std::optional<std::string> OverrideModel(const pyb::object& overrides, const char* field) {
+  return OverrideString(overrides, "model", field);
+}
 
 lumped::LumpedCaseValues ResolveLumped(const pyb::object& case_obj, const pyb::object& overrides) {
   lumped::LumpedCaseValues lv;
+  // The vehicle and calibration files are read while loading, before the other values: a
+  // calibration named by the overrides is handed to the loader.
+  std::vector<std::string> sets;
+  const auto calibration = OverrideString(overrides, "lumped", "calibration");
+  if (calibration) sets.push_back("lumped.calibration=\"" + *calibration + "\"");
   if (pyb::isinstance<pyb::str>(case_obj) || pyb::hasattr(case_obj, "__fspath__")) {
-    lv = lumped::LoadLumpedCaseValues(pyb::str(case_obj).cast<std::string>());
+    lv = lumped::LoadLumpedCaseValues(pyb::str(case_obj).cast<std::string>(), sets);
   } else if (pyb::isinstance<pyb::dict>(case_obj)) {
     const pyb::dict d = case_obj.cast<pyb::dict>();
-    std::vector<std::string> sets;
-    const std::string vehicle = DictVehicle(d);
+    const std::string vehicle = DictString(d, "lumped", "vehicle");
     if (!vehicle.empty()) sets.push_back("lumped.vehicle=\"" + vehicle + "\"");
+    const std::string dict_calibration = DictString(d, "lumped", "calibration");
+    if (!dict_calibration.empty() && !calibration) sets.push_back("lumped.calibration=\"" + dict_calibration + "\"");
     lv = lumped::LoadLumpedCaseDocument(toml::Parse("", "<dict>"), "", sets);
     ApplyDict(lv.values, d);
   } else {
@@ -75,10 +75,14 @@ lumped::LumpedCaseValues ResolveLumped(const pyb::object& case_obj, const pyb::o
                                         std::string(pyb::str(case_obj.get_type())), "a path, a preset name or a dict", ""});
   }
   const std::string vehicle_before = lv.values.String("lumped.vehicle");
+  const std::string calibration_before = lv.values.String("lumped.calibration");
   ApplyOverrides(lv.values, overrides);
   if (lv.values.String("lumped.vehicle") != vehicle_before)
     throw lv.values.Error("lumped.vehicle", "cannot be changed by an override", "the vehicle named in the case",
                           "put lumped.vehicle in the case itself (file or dict)");
+  if (lv.values.String("lumped.calibration") != calibration_before)  // e.g. a dict case's calibration under an override
+    throw lv.values.Error("lumped.calibration", "was changed after the calibration file was read",
+                          "one lumped.calibration, in the case or in the overrides", "");
   return lv;
 }
 

@@ -9,6 +9,8 @@ Quick start::
     r.plot("lp.png")                                     # Figs 4.12-4.14 kind
 
     underride.lumped.tube_table()                        # Tables 5.3/5.4 recomputed
+    print(underride.lumped.sensitivity("lumped-rigid-barrier",
+          ["springs.radiator.clearance_mm", "springs.sheet_metal.force_scale"]).table())
 
 ``underride.impact(case)`` runs lumped cases too (``model.car = "lumped"``); this module adds the
 plots and the tube tools. Also a small command line used by ``underride lumped --plot``::
@@ -75,6 +77,102 @@ def simulate(case: CaseLike, overrides: Overrides = None) -> LumpedResult:
 def resolve_case(case: CaseLike, overrides: Overrides = None) -> str:
     """The resolved, validated lumped case (vehicle keys included) as TOML text."""
     return _core().resolve_lumped_case(case, overrides)
+
+
+#: The rigid-barrier measures of thesis 4.5.1 that the calibration targets (summary keys;
+#: ``plastic_energy_frac.<spring>`` picks one spring's share).
+CALIBRATION_MEASURES = ("body_accel_peak_ms2", "bumper_force_peak_n", "event_duration_s",
+                        "body_displacement_time_s", "body_displacement_max_m",
+                        "plastic_energy_frac.front_frame", "plastic_energy_frac.sheet_metal",
+                        "plastic_energy_total_frac", "final_body_velocity_ms",
+                        "plastic_energy_frac.drive_line")
+
+
+def _override_list(overrides: Overrides) -> list[str]:
+    if overrides is None:
+        return []
+    if isinstance(overrides, str):
+        return [overrides]
+    if isinstance(overrides, Mapping):
+        return [f"{k}={v}" for k, v in overrides.items()]
+    return [str(o) for o in overrides]
+
+
+def _measure(summary: Mapping[str, Any], key: str) -> float:
+    if key.startswith("plastic_energy_frac."):
+        return float(summary["plastic_energy_frac"][key.split(".", 1)[1]])
+    return float(summary[key])
+
+
+def _case_number(case_toml: str, key: str) -> float:
+    import tomllib
+
+    node: Any = tomllib.loads(case_toml)
+    for part in key.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            raise KeyError(f"'{key}' is not a number of the resolved case")
+        node = node[part]
+    if isinstance(node, bool) or not isinstance(node, (int, float)):
+        raise KeyError(f"'{key}' is not a number of the resolved case (it is {node!r})")
+    return float(node)
+
+
+@dataclass
+class Sensitivity:
+    """One-at-a-time central differences of summary measures with respect to case parameters:
+    ``d[p][m]`` = d m / d ln p (the change of m per 100 % change of p, linearised) from runs at
+    p (1 ± step); ``base`` the measures and ``values`` the parameters at the base case."""
+
+    parameters: list
+    measures: list
+    values: dict
+    base: dict
+    d: dict
+    step: float
+
+    def elasticity(self, p: str, m: str) -> float:
+        """d ln m / d ln p."""
+        return self.d[p][m] / self.base[m] if self.base[m] != 0.0 else float("nan")
+
+    def table(self) -> str:
+        """Elasticities for the peaks, times and lengths; percentage points per 100 % change of
+        p for the energy shares (``*_frac``)."""
+        short = {m: m.replace("plastic_energy_frac.", "").replace("plastic_energy_", "")
+                 for m in self.measures}
+        rows = ["parameter (base) | " + " | ".join(short[m] for m in self.measures)]
+        rows.append("base | " + " | ".join(f"{self.base[m]:.4g}" for m in self.measures))
+        for p in self.parameters:
+            cells = []
+            for m in self.measures:
+                if "frac" in m:
+                    cells.append(f"{100.0 * self.d[p][m]:+.1f} pt")
+                else:
+                    cells.append(f"{self.elasticity(p, m):+.2f}")
+            rows.append(f"{p} ({self.values[p]:g}) | " + " | ".join(cells))
+        return "\n".join(rows)
+
+
+def sensitivity(case: CaseLike, parameters: Sequence[str], measures: Sequence[str] = CALIBRATION_MEASURES,
+                step: float = 0.1, overrides: Overrides = None) -> Sensitivity:
+    """Sensitivity of a lumped case's measures to named numeric case keys (e.g.
+    ``springs.radiator.clearance_mm``, ``springs.sheet_metal.force_scale``), by central
+    differences at p (1 ± step) around the case's own value (after ``overrides``). A parameter
+    whose base value is 0 is refused (no relative step)."""
+    if not 0.0 < step < 1.0:
+        raise ValueError(f"step must be in (0, 1), given {step}")
+    base_sets = _override_list(overrides)
+    base_run = simulate(case, base_sets)
+    base = {m: _measure(base_run.summary, m) for m in measures}
+    values, d = {}, {}
+    for p in parameters:
+        p0 = _case_number(base_run.case_toml, p)
+        if p0 == 0.0:
+            raise ValueError(f"'{p}' is 0 in the case: a relative step needs a non-zero value")
+        values[p] = p0
+        up = simulate(case, base_sets + [f"{p}={p0 * (1.0 + step)!r}"]).summary
+        dn = simulate(case, base_sets + [f"{p}={p0 * (1.0 - step)!r}"]).summary
+        d[p] = {m: (_measure(up, m) - _measure(dn, m)) / (2.0 * step) for m in measures}
+    return Sensitivity(list(parameters), list(measures), values, base, d, step)
 
 
 def tube_measures(deflection, force, wall_thickness: float, density: float,

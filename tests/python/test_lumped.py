@@ -115,3 +115,46 @@ def test_cli_plot(cli, tmp_path):
     assert (tmp_path / "history.csv").exists()
     again = cli("impact", tmp_path / "case.toml", "--json")  # the resolved case reloads
     assert again.returncode == 0, again.stderr
+
+
+def test_sensitivity_central_differences_and_errors():
+    # One-at-a-time central differences around the case's own value (docs/lumped.md, Calibration).
+    p = "springs.radiator.clearance_mm"
+    s = lumped.sensitivity("lumped-rigid-barrier", [p], step=0.1)
+    assert s.values[p] == 100.0
+    up = lumped.simulate("lumped-rigid-barrier", [f"{p}=110.0"]).summary
+    dn = lumped.simulate("lumped-rigid-barrier", [f"{p}=90.0"]).summary
+    assert s.d[p]["bumper_force_peak_n"] == pytest.approx((up["bumper_force_peak_n"] - dn["bumper_force_peak_n"]) / 0.2)
+    assert s.d[p]["plastic_energy_frac.front_frame"] == pytest.approx(
+        (up["plastic_energy_frac"]["front_frame"] - dn["plastic_energy_frac"]["front_frame"]) / 0.2)
+    # A larger radiator clearance postpones the engine's bottoming: a lower bumper-force peak.
+    assert s.elasticity(p, "bumper_force_peak_n") < -0.1
+    assert "springs.radiator.clearance_mm (100)" in s.table()
+    # The base follows the overrides (here the calibration file).
+    cal = "lumped.calibration=vehicles/calibration/kamal-lp-rigid-barrier.toml"
+    assert lumped.sensitivity("lumped-rigid-barrier", [p], overrides=[cal]).values[p] == pytest.approx(145.95)
+    with pytest.raises(ValueError, match="non-zero"):
+        lumped.sensitivity("lumped-rigid-barrier", ["springs.front_frame.clearance_mm"])
+    with pytest.raises(KeyError):
+        lumped.sensitivity("lumped-rigid-barrier", ["springs.front_frame.no_such_key"])
+
+
+def test_calibrated_presets_keep_the_energy_balance():
+    for preset in ("lumped-rigid-barrier-calibrated", "lumped-crush-rigid-barrier-calibrated"):
+        s = lumped.simulate(preset).summary
+        assert s["energy_balance_error"] < 1e-6
+    assert 'calibration = "vehicles/calibration/kamal-lp-rigid-barrier.toml"' in \
+        lumped.resolve_case("lumped-rigid-barrier-calibrated")
+
+
+def test_calibration_from_a_dict_case_and_from_overrides():
+    cal = "vehicles/calibration/kamal-lp-rigid-barrier.toml"
+    preset = lumped.simulate("lumped-rigid-barrier-calibrated").summary["body_accel_peak_ms2"]
+    by_override = underride.impact("lumped-rigid-barrier", {"lumped.calibration": cal}).summary["body_accel_peak_ms2"]
+    assert by_override == preset
+    case = {"model": {"car": "lumped", "obstacle": "rigid_barrier"},
+            "lumped": {"vehicle": "vehicles/kamal-lp-4dof.toml", "calibration": cal},
+            "solver": {"t_max": 0.3, "output_step": 2e-5, "rtol": 1e-9, "atol": 1e-11}}
+    assert lumped.simulate(case).summary["body_accel_peak_ms2"] == pytest.approx(preset, rel=1e-9)
+    uncalibrated = lumped.simulate("lumped-rigid-barrier").summary["body_accel_peak_ms2"]
+    assert abs(uncalibrated - preset) > 50.0
