@@ -80,7 +80,8 @@ TEST_CASE("Table 6.1 predicted with the calibrated car: four Kevlar elements (no
   const LumpedSummary& with = full.summary;
   // Reproduced (Table 6.1, 6.3.1): the body travels further (0.35 -> 0.41 m; here 0.326 -> 0.369),
   // the elements take the frame's energy (frame 57 -> 20 %: here 57.4 -> 20.0 %; elements 17 %:
-  // here 24 %, 5 points bounds the thesis's own inconsistency, see below), the sheet metal takes
+  // here 24 %: 8 points, the thesis's 17 % is itself
+  // inconsistent with 4 elements over 0.22 m, docs/lumped.md), the sheet metal takes
   // more (28 -> 40 %; here 27 -> 33 %), the event lasts longer (0.064 -> 0.074 s; 0.065 -> 0.071).
   CHECK(with.body_displacement_max_m > 1.1 * without.body_displacement_max_m);
   CHECK(100.0 * Frac(with, "front_frame") == Approx(Ref("table_6_1.with_front_frame_pct")).margin(2.0));
@@ -131,17 +132,7 @@ TEST_CASE("Tables 4.5/4.6 predicted with the calibrated car: damped guard Opt 1/
   // Reproduced trends (Table 4.6): every Opt design lowers the body peak well below the barrier's
   // (thesis -38/-47/-53 %; here -29/-30/-38 %), the peak falls and the intrusion grows Opt 1 -> 3,
   // the total absorbed energy falls, Opt 3 rebounds fastest.
-  for (const auto* o : {&o1, &o2, &o3}) {
-    CHECK(o->body_accel_peak_ms2 < 0.75 * barrier.body_accel_peak_ms2);
-    CHECK(o->plastic_energy_total_frac < barrier.plastic_energy_total_frac);
-    CHECK(o->energy_balance_error < 1e-6);
-  }
-  CHECK(o1.body_accel_peak_ms2 > o2.body_accel_peak_ms2);
-  CHECK(o2.body_accel_peak_ms2 > o3.body_accel_peak_ms2);
-  CHECK(o1.intrusion_max_m < o2.intrusion_max_m);
-  CHECK(o2.intrusion_max_m < o3.intrusion_max_m);
-  CHECK(o1.total_energy_frac > o2.total_energy_frac);
-  CHECK(o2.total_energy_frac > o3.total_energy_frac);
+  CheckOptTrends(barrier, o1, o2, o3, 0.75);
   CHECK(o3.final_body_velocity_ms < o1.final_body_velocity_ms);
   // Body peaks within 35 % of the printed 312 / 266 / 235 m/s^2 (here 357 / 349 / 309: +14/+31/+31 %).
   for (std::size_t i = 0; i < 3; ++i) {

@@ -1,7 +1,8 @@
 // The thesis's lumped-parameter results (data/references/thesis-lumped/lp_results.toml) against
 // the shipped presets. The car's curves are the reconstruction of MODEL.md §7 (features only: the
 // measured curves are not printed), so the comparison is "in kind": each tolerance below says why
-// it is what it is; docs/lumped.md explains every difference. No factor is tuned to the thesis.
+// it is what it is; docs/lumped.md explains every difference. No factor is tuned to the thesis
+// here: these are the uncalibrated presets (the calibrated car: test_calibrated_lumped.cpp).
 #include "thesis_reference.hpp"
 
 using namespace underride;
@@ -65,18 +66,8 @@ TEST_CASE("Tables 4.5/4.6: the Opt designs of the damped guard with the 4-DOF ca
   // Reproduced (Table 4.6): every damped guard lowers the body peak below the barrier's; the peak
   // falls and the intrusion grows from Opt 1 to Opt 3; the total absorbed energy falls
   // (92.9 → 76.2 → 52.2 %); the springs' plastic work is lower than at the barrier.
-  for (const auto* o : {&o1, &o2, &o3}) {
-    CHECK(o->body_accel_peak_ms2 < 0.7 * barrier.body_accel_peak_ms2);
-    CHECK(o->plastic_energy_total_frac < barrier.plastic_energy_total_frac);
-    CHECK(o->mu_e > 0.2);
-    CHECK(o->energy_balance_error < 1e-6);
-  }
-  CHECK(o1.body_accel_peak_ms2 > o2.body_accel_peak_ms2);
-  CHECK(o2.body_accel_peak_ms2 > o3.body_accel_peak_ms2);
-  CHECK(o1.intrusion_max_m < o2.intrusion_max_m);
-  CHECK(o2.intrusion_max_m < o3.intrusion_max_m);
-  CHECK(o1.total_energy_frac > o2.total_energy_frac);
-  CHECK(o2.total_energy_frac > o3.total_energy_frac);
+  CheckOptTrends(barrier, o1, o2, o3, 0.7);
+  for (const auto* o : {&o1, &o2, &o3}) CHECK(o->mu_e > 0.2);
   CHECK(o3.final_body_velocity_ms < barrier.final_body_velocity_ms);  // faster rebound (Opt 3: −10.9)
   // Body peaks within 40 % of the printed 312 / 266 / 235 m/s² (the car's curves are reconstructed).
   CHECK(o1.body_accel_peak_ms2 == Approx(RefAt("table_4_6.body_accel_peak_ms2", 0)).epsilon(0.40));

@@ -39,4 +39,22 @@ inline double Frac(const LumpedSummary& s, const std::string& spring) {
   return 0.0;
 }
 
+/// The trends of Table 4.6 across the Opt designs: every damped guard lowers the body peak below
+/// `peak_ratio` × the barrier's and the springs' plastic work below the barrier's; the peak falls,
+/// the intrusion grows and the total absorbed energy falls from Opt 1 to Opt 3.
+inline void CheckOptTrends(const LumpedSummary& barrier, const LumpedSummary& o1, const LumpedSummary& o2,
+                           const LumpedSummary& o3, double peak_ratio) {
+  for (const auto* o : {&o1, &o2, &o3}) {
+    CHECK(o->body_accel_peak_ms2 < peak_ratio * barrier.body_accel_peak_ms2);
+    CHECK(o->plastic_energy_total_frac < barrier.plastic_energy_total_frac);
+    CHECK(o->energy_balance_error < 1e-6);
+  }
+  CHECK(o1.body_accel_peak_ms2 > o2.body_accel_peak_ms2);
+  CHECK(o2.body_accel_peak_ms2 > o3.body_accel_peak_ms2);
+  CHECK(o1.intrusion_max_m < o2.intrusion_max_m);
+  CHECK(o2.intrusion_max_m < o3.intrusion_max_m);
+  CHECK(o1.total_energy_frac > o2.total_energy_frac);
+  CHECK(o2.total_energy_frac > o3.total_energy_frac);
+}
+
 }  // namespace underride::lumped::testing
