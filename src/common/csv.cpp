@@ -9,6 +9,12 @@
 
 namespace underride {
 
+void CloseWritten(std::FILE* f, const std::string& path) {
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed)
+    throw InputError(InputError::Detail{{path, 0}, "", "writing the file failed", "", "", "check the free disk space"});
+}
+
 void WriteCsv(const std::string& path, const std::vector<std::string>& names,
               const std::vector<const std::vector<double>*>& columns) {
   UNDERRIDE_CHECK(names.size() == columns.size(), "WriteCsv: names/columns mismatch");
@@ -22,7 +28,7 @@ void WriteCsv(const std::string& path, const std::vector<std::string>& names,
       std::fprintf(f, "%s%.12g", j ? "," : "", (*columns[j])[i]);
     std::fputc('\n', f);
   }
-  std::fclose(f);
+  CloseWritten(f, path);
 }
 
 bool CsvTable::Has(const std::string& name) const {

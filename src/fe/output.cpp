@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "kernels.hpp"
+#include "underride/common/csv.hpp"
 #include "underride/common/error.hpp"
 
 namespace underride::fe::detail {
@@ -118,7 +119,7 @@ void WriteVtu(const std::string& path, const Engine& eng) {
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"thickness\" format=\"ascii\">\n");
   for (double v : th) std::fprintf(f, "%.6g\n", v);
   std::fprintf(f, "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-  std::fclose(f);
+  CloseWritten(f, path);
 }
 
 void WritePvd(const std::string& path, const std::vector<std::pair<double, std::string>>& states) {
@@ -127,7 +128,7 @@ void WritePvd(const std::string& path, const std::vector<std::pair<double, std::
   for (const auto& [t, file] : states)
     std::fprintf(f, "<DataSet timestep=\"%.9g\" group=\"\" part=\"0\" file=\"%s\"/>\n", t, file.c_str());
   std::fprintf(f, "</Collection>\n</VTKFile>\n");
-  std::fclose(f);
+  CloseWritten(f, path);
 }
 
 }  // namespace underride::fe::detail

@@ -130,3 +130,14 @@ def test_cli_json_moving_wall_pulse_and_units(cli):
     assert wq["pulse"]["peak_g"] == pytest.approx(1e-3 * pulse["peak_g"], rel=1e-6)
     r = cli("fe", GUARD, "--units", "furlong-fortnight")
     assert r.returncode == 2 and "unknown unit system" in r.stderr and "m-s, mm-s or mm-ms" in r.stderr
+
+
+def test_cli_reports_a_failed_write(cli, tmp_path):
+    """A result file that cannot be written (here glstat.csv -> /dev/full: no space) is an error
+    naming the file, not a silently truncated result."""
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "glstat.csv").symlink_to("/dev/full")
+    p = cli("fe", BAR, "--out", out, "--quiet")
+    assert p.returncode == 2
+    assert "glstat.csv: writing the file failed" in p.stderr

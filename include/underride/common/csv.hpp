@@ -1,10 +1,15 @@
 #pragma once
 /// @file csv.hpp
 /// Column CSV writing and reading (numbers only, one header line).
+#include <cstdio>
 #include <string>
 #include <vector>
 
 namespace underride {
+
+/// Closes a file written with stdio; a failed write (disk full, removed directory) is an
+/// InputError naming the file rather than a silently truncated result.
+void CloseWritten(std::FILE* f, const std::string& path);
 
 /// Writes named columns of equal length; throws InputError if the file cannot be written.
 void WriteCsv(const std::string& path, const std::vector<std::string>& names,
