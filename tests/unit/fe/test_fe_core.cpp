@@ -518,6 +518,36 @@ TEST_CASE("step rejection retakes a step whose stable limit collapsed", "[fe][un
   CHECK(r_on.summary.energy_ratio_max - 1.0 < 0.5 * (r_off.summary.energy_ratio_max - 1.0));
 }
 
+TEST_CASE("rejected steps are undone exactly and alike for 1 and 2 threads (chunked parallel pass)", "[fe][unit]") {
+  // The fast bar of the step-rejection test with 40 × 6 × 6 = 1440 hexes: above the parallel
+  // threshold, so the element pass runs in chunks on both threads, and rejected steps swap the
+  // element state, the force slots and x back from their twins. Any state an undo missed, or a
+  // chunk carried from the wrong buffer, would make the two runs differ (the element partition
+  // between threads differs) or the energy balance fail.
+  Model m = FastBarOnWall();
+  m.solids.clear();
+  m.nodes.clear();
+  mesh::AddHexBrick(m, 0, 40, 6, 6, 0.2, 0.03, 0.03);
+  mesh::MoveAllNodes(m, {-2000.0, 0.0, 0.0});
+  m.controls.end_time = 1e-5;
+  RunOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  const RunResult r1 = Run(m, o1), r2 = Run(m, o2);
+  REQUIRE(r1.summary.normal());
+  REQUIRE(r2.summary.normal());
+  REQUIRE(r1.summary.steps_rejected >= 1);
+  CHECK(r2.summary.steps_rejected == r1.summary.steps_rejected);
+  CHECK(r2.summary.cycles == r1.summary.cycles);
+  for (std::size_t i = 0; i < r1.final_state.displacement.size(); ++i)
+    for (std::size_t k = 0; k < 3; ++k) REQUIRE(r1.final_state.displacement[i][k] == r2.final_state.displacement[i][k]);
+  REQUIRE(r1.energies.size() == r2.energies.size());
+  for (std::size_t i = 0; i < r1.energies.size(); ++i) REQUIRE(r1.energies.total[i] == r2.energies.total[i]);
+  // and the retaken steps keep the balance as in the small bar (within 1 % of the initial energy)
+  CHECK(r1.summary.energy_ratio_max < 1.01);
+  CHECK(r1.summary.energy_ratio_min > 0.99);
+}
+
 TEST_CASE("energy drift stops the run and names the part that gained energy", "[fe][unit]") {
   // The 2000 m/s wall impact of the step-rejection test has a 16 % energy error without
   // rejection; with a 0.1 % tolerance the run must stop at once with a message that names the
