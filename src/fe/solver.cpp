@@ -99,9 +99,12 @@ std::vector<std::pair<std::string, double>> RunSummary::Items() const {
 
 namespace detail {
 
-/// Loops shorter than this run serially: an OpenMP region costs more than the work (and much
-/// more on an oversubscribed machine).
+/// Element loops shorter than this run serially: an OpenMP region costs more than the work (and
+/// much more on an oversubscribed machine).
 inline constexpr std::int64_t kMinParallel = 1024;
+/// The same for the nodal loops (position, gather, accelerations, velocities: a few ns per node,
+/// against the ~300 ns per element of the element pass, so a region pays off only from here).
+inline constexpr std::int64_t kMinParallelNodes = 4096;
 
 namespace {
 
@@ -960,7 +963,7 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
   const double* slot = eng.slot.data();
   const std::int64_t* ptr = eng.node_slot_ptr.data();
   const std::int64_t* ns = eng.node_slots.data();
-#pragma omp parallel for schedule(static) if (nn > kMinParallel)
+#pragma omp parallel for schedule(static) if (nn > kMinParallelNodes)
   for (std::int64_t i = 0; i < nn; ++i) {
     double f[6] = {0, 0, 0, 0, 0, 0};
     for (std::int64_t k = ptr[i]; k < ptr[i + 1]; ++k) {
@@ -1076,7 +1079,7 @@ double ExternalPower(const Engine& eng) {
 
 void Accelerations(Engine& eng) {
   const std::int64_t nn = static_cast<std::int64_t>(eng.nn);
-#pragma omp parallel for schedule(static) if (nn > kMinParallel)
+#pragma omp parallel for schedule(static) if (nn > kMinParallelNodes)
   for (std::int64_t ii = 0; ii < nn; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const double im = eng.mass[i] > 0.0 ? 1.0 / eng.mass[i] : 0.0;
@@ -1813,7 +1816,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
       double* xp = eng.x.data();
       const double* xq = undo ? eng.x_prev.data() : eng.x.data();
       const double* vp = eng.v.data();
-#pragma omp parallel for schedule(static) if (n3 > 3 * kMinParallel)
+#pragma omp parallel for schedule(static) if (n3 > 3 * kMinParallelNodes)
       for (std::int64_t i = 0; i < n3; ++i) xp[i] = xq[i] + dt * vp[i];
       RigidPositions(eng, dt);
       for (WallState& w : eng.walls)
@@ -1889,7 +1892,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
       double* ww = eng.w.data();
       const double* aa = eng.a.data();
       const double* al = eng.alpha.data();
-#pragma omp parallel for schedule(static) if (n3 > 3 * kMinParallel)
+#pragma omp parallel for schedule(static) if (n3 > 3 * kMinParallelNodes)
       for (std::int64_t i = 0; i < n3; ++i) {
         vv[i] += dta * aa[i];
         ww[i] += dta * al[i];
