@@ -13,7 +13,8 @@ namespace underride::app::cmd_fe {
 extern const char* const kSummary = "explicit FE run of an LS-DYNA keyword deck (shells, hexes, beams, rigid walls)";
 extern const char* const kUsage =
     "usage: underride fe DECK.k [--out DIR] [--threads N] [--json] [--end-time T] [--max-cycles N]\n"
-    "                    [--units m-s|mm-s|mm-ms] [--progress|--no-progress] [--check] [--quiet]\n"
+    "                    [--units m-s|mm-s|mm-ms] [--checkpoint FILE] [--checkpoint-every T]\n"
+    "                    [--restart FILE] [--progress|--no-progress] [--check] [--quiet]\n"
     "       underride fe --keywords\n"
     "\n"
     "Reads the deck (keywords, cards and limits: docs/fe-input.md), checks it, runs the explicit\n"
@@ -28,6 +29,10 @@ extern const char* const kUsage =
     "  --units U       the deck's length-time units, for the pulse only (the engine is unit-free):\n"
     "                  m-s (SI, default), mm-s (tonne-mm-s), mm-ms (kg-mm-ms)\n"
     "  --end-time T    override ENDTIM;  --max-cycles N  stop after N cycles\n"
+    "  --checkpoint F  write a restart checkpoint (state, histories, state list) to F every\n"
+    "                  --checkpoint-every T of simulated time (default ENDTIM/10; 0: only at the\n"
+    "                  end); with --out and no --checkpoint: DIR/restart.ckpt\n"
+    "  --restart F     continue from checkpoint F (same deck): the results equal an uninterrupted run\n"
     "  --progress      progress line on stderr (default: only on a terminal); --no-progress: never\n"
     "  --check         read and check the deck only, print what it holds, do not run\n"
     "  --keywords      list the supported keywords and the accepted cosmetic ones\n"
@@ -160,6 +165,9 @@ int Run(Args& args) {
   const auto end_time = args.Number("--end-time");
   const auto max_cycles = args.Number("--max-cycles");
   const std::string units_name = args.Option("--units").value_or("m-s");
+  const auto checkpoint = args.Option("--checkpoint");
+  const auto checkpoint_every = args.Number("--checkpoint-every");
+  const auto restart = args.Option("--restart");
   const auto pos = args.Positionals();
 
   if (keywords) {
@@ -183,6 +191,8 @@ int Run(Args& args) {
   if (threads && (*threads < 1 || *threads != static_cast<int>(*threads)))
     throw usage("--threads needs a positive integer", std::to_string(*threads));
   if (end_time && !(*end_time > 0.0)) throw usage("--end-time needs a positive time", std::to_string(*end_time));
+  if (checkpoint_every && !(*checkpoint_every >= 0.0))
+    throw usage("--checkpoint-every needs a time >= 0", std::to_string(*checkpoint_every));
   if (max_cycles && (*max_cycles < 1 || *max_cycles != static_cast<long>(*max_cycles)))
     throw usage("--max-cycles needs a positive integer", std::to_string(*max_cycles));
   const Units* units = nullptr;
@@ -215,6 +225,23 @@ int Run(Args& args) {
   opt.progress = progress_on ? 1 : progress_off || json || quiet ? 0 : -1;
   if (end_time) opt.end_time = *end_time;
   if (max_cycles) opt.max_cycles = static_cast<long>(*max_cycles);
+  // Long runs do not lose work: with --out a checkpoint is kept in DIR/restart.ckpt by default.
+  if (checkpoint) opt.checkpoint_path = *checkpoint;
+  else if (!opt.out_dir.empty()) opt.checkpoint_path = (std::filesystem::path(opt.out_dir) / "restart.ckpt").string();
+  if (!opt.checkpoint_path.empty())
+    opt.checkpoint_every_s = checkpoint_every ? *checkpoint_every
+                                              : 0.1 * (opt.end_time > 0.0 ? opt.end_time : model.controls.end_time);
+  if (restart) {
+    if (!std::filesystem::exists(*restart)) {
+      InputError::Detail d;
+      d.where = {*restart, 0};
+      d.key = "--restart";
+      d.problem = "checkpoint file not found";
+      d.hint = "a checkpoint is written by --checkpoint FILE (or DIR/restart.ckpt with --out DIR)";
+      throw UsageError(d);
+    }
+    opt.restart_from = *restart;
+  }
   if (!json && !quiet) {
     PrintModel(deck, model, rep);
     std::printf("  run: threads %d, end time %.6g%s%s%s\n", opt.threads, opt.end_time > 0 ? opt.end_time : model.controls.end_time,

@@ -157,7 +157,7 @@ void Bind_fe(pyb::module_& m) {
   m.def(
       "fe_run",
       [](const std::string& deck, const std::string& out, int threads, double end_time, long max_cycles,
-         int progress) {
+         int progress, const std::string& checkpoint, double checkpoint_every, const std::string& restart) {
         if (threads < 1)
           throw InputError(InputError::Detail{{"<python>", 0}, "threads", "must be a positive integer",
                                               std::to_string(threads), ">= 1", ""});
@@ -173,6 +173,9 @@ void Bind_fe(pyb::module_& m) {
           opt.end_time = end_time;
           opt.max_cycles = max_cycles;
           opt.progress = progress;
+          opt.checkpoint_path = checkpoint;
+          opt.checkpoint_every_s = checkpoint_every;
+          opt.restart_from = restart;
           r = fe::Run(model, opt);
         }
         pyb::dict d;
@@ -205,7 +208,8 @@ void Bind_fe(pyb::module_& m) {
         return d;
       },
       pyb::arg("deck"), pyb::arg("out") = "", pyb::arg("threads") = 1, pyb::arg("end_time") = 0.0,
-      pyb::arg("max_cycles") = 0L, pyb::arg("progress") = 0,
+      pyb::arg("max_cycles") = 0L, pyb::arg("progress") = 0, pyb::arg("checkpoint") = "", pyb::arg("checkpoint_every") = 0.0,
+      pyb::arg("restart") = "",
       "Reads and runs a keyword deck (GIL released); returns summary, histories, final state, mesh.");
 
   m.def("fe_keywords", [] {

@@ -85,12 +85,17 @@ def read(deck: PathLike) -> dict:
 
 
 def run(deck: PathLike, out: PathLike | None = None, threads: int = 1, end_time: float | None = None,
-        max_cycles: int | None = None, progress: bool = False) -> FeResult:
+        max_cycles: int | None = None, progress: bool = False, checkpoint: PathLike | None = None,
+        checkpoint_every: float = 0.0, restart: PathLike | None = None) -> FeResult:
     """Runs a deck to its end time (or ``end_time``/``max_cycles``) on ``threads`` OpenMP
     threads; ``out`` is a directory for the CSV histories and the VTU/PVD states (None: write
-    nothing)."""
+    nothing). ``checkpoint``: a file for restart checkpoints (every ``checkpoint_every`` of
+    simulated time; 0: at the end); ``restart``: continue from such a file (same deck) — the
+    result, histories included, equals an uninterrupted run's."""
     r = _core.fe_run(os.fspath(deck), "" if out is None else os.fspath(out), int(threads),
-                     float(end_time or 0.0), int(max_cycles or 0), 1 if progress else 0)
+                     float(end_time or 0.0), int(max_cycles or 0), 1 if progress else 0,
+                     "" if checkpoint is None else os.fspath(checkpoint), float(checkpoint_every),
+                     "" if restart is None else os.fspath(restart))
     model = dict(r["model"])
     model["mesh"] = {k: (_arrays(v) if isinstance(v, dict) else np.asarray(v)) for k, v in model["mesh"].items()}
     return FeResult(summary=dict(r["summary"]), energies=_arrays(r["energies"]), parts=_arrays(r["parts"]),

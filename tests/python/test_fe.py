@@ -141,3 +141,23 @@ def test_cli_reports_a_failed_write(cli, tmp_path):
     p = cli("fe", BAR, "--out", out, "--quiet")
     assert p.returncode == 2
     assert "glstat.csv: writing the file failed" in p.stderr
+
+
+def test_cli_checkpoint_and_restart_continue_to_the_same_result(cli, tmp_path):
+    """Long runs do not lose work: a run stopped at half time with a checkpoint and restarted
+    writes the same histories as an uninterrupted run (bit for bit: same thread count)."""
+    full = cli("fe", BAR, "--out", tmp_path / "full", "--quiet")
+    assert full.returncode == 0, full.stderr
+    assert (tmp_path / "full" / "restart.ckpt").exists()  # with --out, kept by default
+    ck = tmp_path / "half.ckpt"
+    half = cli("fe", BAR, "--end-time", "3e-4", "--checkpoint", ck, "--checkpoint-every", "0", "--quiet")
+    assert half.returncode == 0, half.stderr
+    rest = cli("fe", BAR, "--restart", ck, "--out", tmp_path / "rest", "--quiet")
+    assert rest.returncode == 0, rest.stderr
+    for name in ("glstat.csv", "matsum.csv", "rwforc.csv"):
+        assert (tmp_path / "rest" / name).read_text() == (tmp_path / "full" / name).read_text(), name
+    r = underride.fe.run(BAR, restart=ck)
+    assert r.energies["time"][-1] == pytest.approx(6.0e-4, abs=2e-6)
+    assert r.energies["time"][0] == 0.0  # the histories before the checkpoint travel with it
+    p = cli("fe", BAR, "--restart", tmp_path / "missing.ckpt")
+    assert p.returncode == 2 and "checkpoint file not found" in p.stderr

@@ -47,9 +47,10 @@ def test_guard_a_50kmh_energy_balance_and_table_3_2(tmp_path):
     assert s["normal"], s["message"]
     assert s["end_time"] == pytest.approx(0.1, abs=1e-5)  # the last step may pass ENDTIM
     # Clean energy balance: total (kinetic + internal + hourglass + rigid-wall work) over the
-    # initial kinetic energy within 1.5 % over the whole plastic run (~7e4 cycles; issue 7 asks
-    # for < 1 % on elastic impacts, this run reaches 1.0 %).
-    assert 0.985 < s["energy_ratio_min"] and s["energy_ratio_max"] < 1.015
+    # initial kinetic energy within 0.2 % over the whole plastic run (~7e4 cycles; measured
+    # 1.00000-1.00004 with the central difference's own kinetic energy and the wall impulses
+    # booked against it, docs/fe.md; 1.000-1.010 with the earlier estimates).
+    assert 0.998 < s["energy_ratio_min"] and s["energy_ratio_max"] < 1.002
     wall_info = r.model["rigid_walls"][0]
     m = guard_a_measures(r.wall(1), wall_info["mass"], wall_info["v0"])
     m.update({"cycles": s["cycles"], "wall_time_s": s["wall_time_s"], "threads": threads,
