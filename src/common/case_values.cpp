@@ -34,17 +34,21 @@ const KeyDef* Schema::Find(std::string_view key) const {
 
 std::string Schema::Nearest(std::string_view key) const {
   std::string best;
-  std::size_t best_d = static_cast<std::size_t>(-1);
-  // Prefer a key with the same leaf name in another section, then the smallest edit distance.
+  std::size_t best_d = static_cast<std::size_t>(-1), best_raw = best_d;
+  // Prefer a key with the same leaf name in another section (counted as one edit), then the
+  // smallest edit distance; ties go to the smaller true edit distance, so that a typo in the
+  // section ("springs.radiatr.clearance_mm") finds its own section, not the first one with
+  // the same leaf.
   const auto leaf = [](std::string_view k) {
     const auto p = k.rfind('.');
     return p == std::string_view::npos ? k : k.substr(p + 1);
   };
   for (const auto& k : keys_) {
-    std::size_t d = EditDistance(key, k.key);
-    if (leaf(key) == leaf(k.key)) d = std::min<std::size_t>(d, 1);
-    if (d < best_d) {
+    const std::size_t raw = EditDistance(key, k.key);
+    const std::size_t d = leaf(key) == leaf(k.key) ? std::min<std::size_t>(raw, 1) : raw;
+    if (d < best_d || (d == best_d && raw < best_raw)) {
       best_d = d;
+      best_raw = raw;
       best = k.key;
     }
   }

@@ -37,6 +37,16 @@ TEST_CASE("Case values: unknown keys get the location and the nearest valid key"
   }
 }
 
+TEST_CASE("Case values: a typo in the section finds its own section, not the first with that leaf", "[case]") {
+  Schema s;
+  for (const char* k : {"springs.torque_box.clearance_mm", "springs.front_frame.clearance_mm",
+                        "springs.radiator.clearance_mm"})
+    s.Add({k, KeyType::kNumber, "mm", k, std::nullopt, {}});
+  CHECK(s.Nearest("springs.radiatr.clearance_mm") == "springs.radiator.clearance_mm");
+  CHECK(s.Nearest("springs.frontframe.clearance_mm") == "springs.front_frame.clearance_mm");
+  CHECK(s.Nearest("radiator.clearance_mm") == "springs.radiator.clearance_mm");
+}
+
 TEST_CASE("Case values: types, choices and defaults", "[case]") {
   const Schema s = TestSchema();
   CaseValues v(&s);
