@@ -130,6 +130,9 @@ void ValidateDesignProblem(const DesignProblem& p, const Schema& schema) {
       throw Problem(where, name, "invalid constraint limit", Num(val), "a value > 0 (inf: no constraint)");
   if (!(p.margin >= 0.0 && p.margin < 0.1))
     throw Problem(where, "margin", "invalid constraint margin", Num(p.margin), "0 <= margin < 0.1");
+  if (p.pulse_samples < 0 || p.pulse_samples > 10000)
+    throw Problem(where, "pulse_samples", "invalid number of pulse samples", std::to_string(p.pulse_samples),
+                  "0 (maximum only) to 10000");
   seen.clear();
   for (const auto& s : p.scenarios) {
     if (!seen.insert(s.name).second)

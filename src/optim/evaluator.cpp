@@ -49,6 +49,10 @@ double Performance::Quantity(const std::string& name) const {
                                       "one of: " + JoinNames(names), ""});
 }
 
+Performance Evaluator::EvaluateWithTrace(const CaseValues& values, const std::vector<double>&) const {
+  return Evaluate(values);
+}
+
 std::vector<double> Evaluator::EvaluateHistory(const CaseValues&, const std::string& column,
                                                const std::vector<double>&) const {
   throw InputError(InputError::Detail{{}, column, "this model keeps no time histories", "model " + name(),
@@ -79,16 +83,41 @@ std::vector<double> SampleHistory(const std::vector<double>& t, const std::vecto
 
 const Schema& RigidImpactEvaluator::schema() const { return impact::ImpactSchema(); }
 
-Performance RigidImpactEvaluator::Evaluate(const CaseValues& values) const {
-  const impact::ObliqueResult r = impact::SimulateImpact(RigidCase(values, false));
+namespace {
+
+/// History sample spacing for a trace: the spacing of the requested times (finer output would
+/// only cost time; the peak itself is refined inside every step either way).
+double TraceOutputStep(const std::vector<double>& times, double fallback) {
+  return times.size() >= 2 && times[1] > times[0] ? times[1] - times[0] : fallback;
+}
+
+Performance RigidPerformance(const impact::ObliqueResult& r) {
   const auto& s = r.summary.base;
   Performance p;
   p.reached_limit = s.end_reason == "limit";
   p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_car_final_j, s.ke_initial_j);
   p.mu_a = s.mu_a;
   p.mu_e = s.mu_e;
+  p.contact_end_s = s.first_separation_time_s > 0.0 ? s.first_separation_time_s : s.end_time_s;
   p.quantities = r.summary.Items();
   p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  return p;
+}
+
+}  // namespace
+
+Performance RigidImpactEvaluator::Evaluate(const CaseValues& values) const {
+  return RigidPerformance(impact::SimulateImpact(RigidCase(values, false)));
+}
+
+Performance RigidImpactEvaluator::EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const {
+  impact::ImpactCase c = RigidCase(values, true);
+  c.solver.output_step = TraceOutputStep(times, c.solver.output_step);
+  const impact::ObliqueResult r = impact::SimulateImpact(c);
+  Performance p = RigidPerformance(r);
+  p.mu_a_trace = SampleHistory(r.history.t, r.history.contact_force, times);
+  const double scale = 1.0 / (c.car.mass * c.solver.accel_limit_g * 9.81);
+  for (double& v : p.mu_a_trace) v *= scale;
   return p;
 }
 
@@ -107,20 +136,42 @@ LumpedImpactEvaluator::LumpedImpactEvaluator(std::unique_ptr<Schema> schema) : s
   UNDERRIDE_CHECK(schema_ != nullptr, "lumped evaluator without a schema");
 }
 
-Performance LumpedImpactEvaluator::Evaluate(const CaseValues& values) const {
-  lumped::LumpedCase c = lumped::BuildLumpedCase(values);
-  c.solver.record_history = false;  // the summary does not depend on it (peaks at every step)
-  const lumped::LumpedResult r = lumped::SimulateLumpedImpact(c);
+namespace {
+
+Performance LumpedPerformance(const lumped::LumpedResult& r) {
   const auto& s = r.summary;
   Performance p;
   p.reached_limit = s.end_reason == "limit";
   p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_final_j, s.ke_initial_j);
   p.mu_a = s.mu_a;
   p.mu_e = s.mu_e;
+  p.contact_end_s = s.event_duration_s > 0.0 ? s.event_duration_s : s.end_time_s;
   p.quantities = s.Items();
   for (const auto& [k, v] : s.plastic_energy_frac) p.quantities.emplace_back("plastic_energy_frac." + k, v);
   for (const auto& [k, v] : s.plastic_energy_j) p.quantities.emplace_back("plastic_energy_j." + k, v);
   p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  return p;
+}
+
+}  // namespace
+
+Performance LumpedImpactEvaluator::Evaluate(const CaseValues& values) const {
+  lumped::LumpedCase c = lumped::BuildLumpedCase(values);
+  c.solver.record_history = false;  // the summary does not depend on it (peaks at every step)
+  return LumpedPerformance(lumped::SimulateLumpedImpact(c));
+}
+
+Performance LumpedImpactEvaluator::EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const {
+  lumped::LumpedCase c = lumped::BuildLumpedCase(values);
+  c.solver.record_history = true;
+  // The output step is kept: LumpedSummary's peaks are sampled at the outputs and step ends, so
+  // changing it would change μ_a itself.
+  const lumped::LumpedResult r = lumped::SimulateLumpedImpact(c);
+  Performance p = LumpedPerformance(r);
+  const std::string body = "a_" + c.car.masses[static_cast<std::size_t>(c.car.body)].name;
+  p.mu_a_trace = SampleHistory(r.history.Column("t"), r.history.Column(body), times);
+  const double scale = -1.0 / (c.solver.accel_limit_g * 9.81);
+  for (double& v : p.mu_a_trace) v *= scale;
   return p;
 }
 

@@ -12,6 +12,8 @@
 namespace underride::optim {
 namespace {
 
+constexpr double kIpoptBoundPush = 0.2;
+
 using Ipopt::Index;
 using Ipopt::Number;
 
@@ -83,11 +85,13 @@ class Adapter final : public Ipopt::TNLP {
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
     if (o_.progress) o_.progress(iter, obj, inf_pr);
+    if (reached_stop_) return false;
     // Stall test: on the kinked minimax valley of μ_a the KKT error does not vanish, so Ipopt
     // would spend its whole budget creeping; stop once the best feasible objective has not
     // improved by more than 1e-5 (relative) for options.stall_iterations iterations.
     if (o_.stall_iterations > 0 && !best_u_.empty()) {
-      if (best_f_ < stall_f_ - 1e-5 * std::abs(stall_f_)) {
+      // (The first feasible point starts the count: ∞ − 1e-5·∞ would be NaN and never reset it.)
+      if (!std::isfinite(stall_f_) || best_f_ < stall_f_ - 1e-5 * std::abs(stall_f_)) {
         stall_f_ = best_f_;
         stall_iter_ = iter;
       } else if (iter - stall_iter_ >= o_.stall_iterations) {
@@ -104,6 +108,7 @@ class Adapter final : public Ipopt::TNLP {
     if (MaxViolation(g_) <= o_.constraint_tolerance && (best_u_.empty() || f_ < best_f_)) {
       best_u_.assign(x, x + n_);
       best_f_ = f_;
+      reached_stop_ = reached_stop_ || best_f_ <= o_.stop_objective;
     }
     return true;
   }
@@ -121,6 +126,7 @@ class Adapter final : public Ipopt::TNLP {
   double stall_f_{std::numeric_limits<double>::infinity()};
   int stall_iter_{0};
   bool stalled_{false};
+  bool reached_stop_{false};
   int iterations_{0};
 };
 
@@ -171,6 +177,14 @@ SolverResult IpoptSolver::DoSolve(NlpProblem& problem, const std::vector<double>
   // Bounds are hard: the model is never evaluated outside the declared box.
   app->Options()->SetNumericValue("bound_relax_factor", 0.0);
   app->Options()->SetStringValue("honor_original_bounds", "yes");
+  // The start is moved 20 % of each range inside its bounds (κ₁ = κ₂ of Ipopt's initial-point
+  // projection; Ipopt's default 1 %). A start on the box's faces can sit where the model is
+  // degenerate in a variable — the thesis's 'arbitrary' guard has n_c = 1 and v_c = 0, and with
+  // a linear damper the knee has no effect, so v_c has no gradient there — and the iterates then
+  // stay in that family (for constraint set 3 its best design is 0.7 % infeasible; from 1 %
+  // inside, Ipopt ends there, from 20 % inside it reaches the blow-off designs that are feasible).
+  app->Options()->SetNumericValue("bound_push", kIpoptBoundPush);
+  app->Options()->SetNumericValue("bound_frac", kIpoptBoundPush);
   const Ipopt::ApplicationReturnStatus init = app->Initialize();
   if (init != Ipopt::Solve_Succeeded) throw SolverError("Ipopt: initialisation failed");
   app->OptimizeTNLP(nlp);
@@ -185,8 +199,12 @@ SolverResult IpoptSolver::DoSolve(NlpProblem& problem, const std::vector<double>
     case Ipopt::STOP_AT_TINY_STEP:
     case Ipopt::FEASIBLE_POINT_FOUND: r.status = SolverStatus::kAcceptable; break;
     case Ipopt::USER_REQUESTED_STOP:
-      r.status = nlp->stalled_ ? SolverStatus::kAcceptable : SolverStatus::kMaxIterations;
-      if (nlp->stalled_)
+      r.status = nlp->reached_stop_ ? SolverStatus::kSolved
+                 : nlp->stalled_    ? SolverStatus::kAcceptable
+                                    : SolverStatus::kMaxIterations;
+      if (nlp->reached_stop_)
+        r.backend_status = "STOP_OBJECTIVE_REACHED";
+      else if (nlp->stalled_)
         r.backend_status = "STALLED (best feasible objective unchanged for " +
                            std::to_string(options.stall_iterations) + " iterations)";
       break;

@@ -23,6 +23,9 @@ struct Context {
   std::vector<double> best_u;  ///< best feasible point seen (NLopt returns its own best, too)
   double best_f{0.0};
   bool failed_point{false};
+  bool reached_stop{false};  ///< a feasible point with f <= options.stop_objective was found
+  std::vector<double> last_x;  ///< the last point the objective was evaluated at
+  double last_violation{0.0};
 };
 
 constexpr double kFailedValue = 1e10;  // objective and constraint value where the model fails
@@ -33,6 +36,10 @@ bool EvalAt(Context& c, const double* x) {
   if (ok && MaxViolation(c.g) <= c.o->constraint_tolerance && (c.best_u.empty() || f < c.best_f)) {
     c.best_u.assign(x, x + c.p->num_variables());
     c.best_f = f;
+    if (f <= c.o->stop_objective) {
+      c.reached_stop = true;
+      c.opt->force_stop();
+    }
   }
   return ok;
 }
@@ -47,6 +54,8 @@ double Objective(unsigned n, const double* x, double* grad, void* data) {
     return kFailedValue;
   }
   (void)EvalAt(c, x);
+  c.last_x.assign(x, x + n);
+  c.last_violation = MaxViolation(c.g);
   ++c.calls;
   if (c.o->progress) c.o->progress(c.calls, f, MaxViolation(c.g));
   if (grad != nullptr) {
@@ -78,6 +87,8 @@ void Constraints(unsigned m, double* result, unsigned n, const double* x, double
 
 struct LocalRun {
   std::vector<double> u;
+  std::vector<double> last_u;  ///< NLopt's own final point (u may be the best feasible instead)
+  double last_violation{0.0};
   double f{0.0};
   double violation{0.0};
   nlopt::result code{nlopt::FAILURE};
@@ -131,8 +142,8 @@ LocalRun RunOne(nlopt::algorithm alg, NlpProblem& p, const std::vector<double>& 
     run.code = opt.optimize(run.u, f);
     run.text = "NLopt result " + std::to_string(static_cast<int>(run.code));
   } catch (const nlopt::forced_stop&) {
-    run.code = nlopt::FORCED_STOP;
-    run.text = "NLopt forced stop (evaluation budget)";
+    run.code = c.reached_stop ? nlopt::STOPVAL_REACHED : nlopt::FORCED_STOP;
+    run.text = c.reached_stop ? "NLopt stopped: objective target reached" : "NLopt forced stop (evaluation budget)";
   } catch (const nlopt::roundoff_limited&) {
     run.code = nlopt::ROUNDOFF_LIMITED;
     run.text = "NLopt roundoff limited";
@@ -145,10 +156,48 @@ LocalRun RunOne(nlopt::algorithm alg, NlpProblem& p, const std::vector<double>& 
   std::vector<double> g(static_cast<std::size_t>(m));
   const bool ok = p.Evaluate(run.u.data(), &run.f, g.data());
   run.violation = ok ? MaxViolation(g) : kFailedValue;
+  // NLopt returns its own best feasible point; a continuation needs the last iterate.
+  run.last_u = c.last_x.empty() ? run.u : c.last_x;
+  run.last_violation = c.last_x.empty() ? run.violation : c.last_violation;
   if (!c.best_u.empty() && (!ok || run.violation > o.constraint_tolerance || c.best_f < run.f)) {
     run.u = c.best_u;
     run.f = c.best_f;
     run.violation = 0.0;
+  }
+  return run;
+}
+
+/// NLopt's SLSQP applies its ftol/xtol stopping tests whether or not the iterate is feasible:
+/// a step onto a bound that leaves f unchanged ends the run infeasible (phase I's τ at its lower
+/// bound does this in one step). Such an end is continued from NLopt's final point, up to 4
+/// times while the violation keeps falling.
+LocalRun RunSlsqp(NlpProblem& p, const std::vector<double>& u0, const SolverOptions& o, long eval_budget) {
+  const long evals0 = p.evaluations();
+  LocalRun run = RunOne(nlopt::LD_SLSQP, p, u0, o, eval_budget);
+  std::vector<double> from = run.last_u;
+  double from_violation = run.last_violation;
+  for (int k = 0; k < 4 && from_violation > o.constraint_tolerance; ++k) {
+    const bool stopped_by_tolerance = run.code == nlopt::FTOL_REACHED || run.code == nlopt::XTOL_REACHED ||
+                                      run.code == nlopt::ROUNDOFF_LIMITED;
+    const long left = eval_budget - (p.evaluations() - evals0);
+    if (!stopped_by_tolerance || left <= 0) break;
+    LocalRun again = RunOne(nlopt::LD_SLSQP, p, from, o, left);
+    const bool progress = again.last_violation < 0.9 * from_violation;
+    from = again.last_u;
+    from_violation = again.last_violation;
+    const bool run_feasible = run.violation <= o.constraint_tolerance;
+    const bool again_feasible = again.violation <= o.constraint_tolerance;
+    const bool better = (again_feasible && !run_feasible) || (again_feasible == run_feasible && again_feasible && again.f < run.f) ||
+                        (!again_feasible && !run_feasible && again.violation < run.violation);
+    again.calls += run.calls;
+    if (better) {
+      again.text += " (continued " + std::to_string(k + 1) + "x after an infeasible stop)";
+      run = std::move(again);
+    } else {
+      run.calls = again.calls;
+      run.code = again.code;
+    }
+    if (!progress) break;
   }
   return run;
 }
@@ -190,7 +239,8 @@ SolverResult NloptSolver::DoSolve(NlpProblem& problem, const std::vector<double>
     const nlopt::algorithm alg = method_ == NloptMethod::kSlsqp    ? nlopt::LD_SLSQP
                                  : method_ == NloptMethod::kCobyla ? nlopt::LN_COBYLA
                                                                    : nlopt::GN_ISRES;
-    const LocalRun run = RunOne(alg, problem, u0, options, options.max_evaluations);
+    const LocalRun run = alg == nlopt::LD_SLSQP ? RunSlsqp(problem, u0, options, options.max_evaluations)
+                                                : RunOne(alg, problem, u0, options, options.max_evaluations);
     r.u = run.u;
     r.status = StatusOf(run, options, method_ == NloptMethod::kIsres);
     r.backend_status = run.text;
@@ -218,11 +268,11 @@ SolverResult NloptSolver::DoSolve(NlpProblem& problem, const std::vector<double>
   bool have = false;
   int feasible_runs = 0;
   for (std::size_t s = 0; s < k; ++s) {
-    std::vector<double> start(nn);
-    for (std::size_t i = 0; i < nn; ++i) start[i] = s == 0 ? u0[i] : strata[i][s];
+    std::vector<double> local_start(nn);
+    for (std::size_t i = 0; i < nn; ++i) local_start[i] = s == 0 ? u0[i] : strata[i][s];
     const long left = options.max_evaluations - (problem.evaluations() - evals0);
     if (left <= 0) break;
-    const LocalRun run = RunOne(nlopt::LD_SLSQP, problem, start, options, left);
+    const LocalRun run = RunSlsqp(problem, local_start, options, left);
     r.iterations += run.calls;
     const bool feas = run.violation <= options.constraint_tolerance;
     feasible_runs += feas ? 1 : 0;

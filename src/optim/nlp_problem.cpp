@@ -49,7 +49,8 @@ bool FiniteDifferenceNlp::Gradient(const double* u, double* grad_f, double* jac_
   std::vector<double> g0(mm, 0.0);
   double f0 = 0.0;
   if (!Cached(u, &f0, g0.data())) return false;
-  for (int i = 0; i < n; ++i) {
+  const int n_model = num_model_variables();
+  for (int i = 0; i < n_model; ++i) {
     const auto ii = static_cast<std::size_t>(i);
     // The step is a fraction of the variable's range (scaled variables), kept inside the box.
     const double range = upper_[ii] - lower_[ii];
@@ -87,10 +88,61 @@ bool FiniteDifferenceNlp::Gradient(const double* u, double* grad_f, double* jac_
     grad_f[i] = (fp - fm) / den;
     for (std::size_t j = 0; j < mm; ++j) jac_g[j * nn + ii] = (work_g_[j] - work_g2_[j]) / den;
   }
+  if (n_model < n) AuxiliaryDerivatives(u, grad_f, jac_g);
   grad_u_.assign(u, u + n);
   grad_f_.assign(grad_f, grad_f + n);
   jac_g_.assign(jac_g, jac_g + n * m);
   return true;
 }
 
+FeasibilityNlp::FeasibilityNlp(NlpProblem& inner)
+    : inner_(inner), n_(inner.num_variables()), m_(inner.num_constraints()),
+      u0_(static_cast<std::size_t>(n_)), g_(static_cast<std::size_t>(m_)), grad_(static_cast<std::size_t>(n_)),
+      jac_(static_cast<std::size_t>(n_) * static_cast<std::size_t>(m_)) {
+  inner_.StartPoint(u0_.data());
+  std::vector<double> lo(u0_.size()), hi(u0_.size());
+  inner_.Bounds(lo.data(), hi.data());
+  for (std::size_t i = 0; i < u0_.size(); ++i) u0_[i] = std::clamp(u0_[i], lo[i], hi[i]);
+  double f = 0.0;
+  tau0_ = inner_.Evaluate(u0_.data(), &f, g_.data()) && m_ > 0 ? *std::max_element(g_.begin(), g_.end()) : 0.0;
+}
+
+void FeasibilityNlp::Bounds(double* lower, double* upper) const {
+  inner_.Bounds(lower, upper);
+  // τ ≥ −1: every constraint is normalised (μ/q − 1 ≥ −1); the upper end only has to hold τ₀.
+  lower[n_] = -1.0;
+  upper[n_] = std::max(tau0_, 0.0) + 1.0;
+}
+
+void FeasibilityNlp::StartPoint(double* u) const {
+  std::copy(u0_.begin(), u0_.end(), u);
+  u[n_] = std::clamp(tau0_, -1.0, std::max(tau0_, 0.0) + 1.0);
+}
+
+bool FeasibilityNlp::Evaluate(const double* u, double* f, double* g) {
+  double fi = 0.0;
+  if (!inner_.Evaluate(u, &fi, g_.data())) return false;
+  for (std::size_t j = 0; j < g_.size(); ++j) g[j] = g_[j] - u[n_];
+  *f = u[n_];
+  return true;
+}
+
+bool FeasibilityNlp::Gradient(const double* u, double* grad_f, double* jac_g) {
+  if (!inner_.Gradient(u, grad_.data(), jac_.data())) return false;
+  const auto n = static_cast<std::size_t>(n_);
+  std::fill(grad_f, grad_f + n, 0.0);
+  grad_f[n] = 1.0;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(m_); ++j) {
+    std::copy(jac_.begin() + static_cast<std::ptrdiff_t>(j * n), jac_.begin() + static_cast<std::ptrdiff_t>((j + 1) * n),
+              jac_g + j * (n + 1));
+    jac_g[j * (n + 1) + n] = -1.0;
+  }
+  return true;
+}
+
+std::string FeasibilityNlp::VariableName(int i) const {
+  return i < n_ ? inner_.VariableName(i) : std::string("phase1_tau");
+}
+
 }  // namespace underride::optim
+

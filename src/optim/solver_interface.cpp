@@ -45,6 +45,8 @@ SolverResult SolverInterface::Solve(NlpProblem& problem, const SolverOptions& op
   if (options.starts < 1) throw bad("starts", std::to_string(options.starts), ">= 1");
   if (options.stall_iterations < 0)
     throw bad("stall_iterations", std::to_string(options.stall_iterations), ">= 0 (0 = off)");
+  if (options.restarts < 0) throw bad("restarts", std::to_string(options.restarts), ">= 0");
+
 
   const auto nn = static_cast<std::size_t>(n);
   std::vector<double> lo(nn), hi(nn), u0(nn);
@@ -78,6 +80,19 @@ SolverResult SolverInterface::Solve(NlpProblem& problem, const SolverOptions& op
       r.max_violation > options.constraint_tolerance * 10.0)
     r.status = SolverStatus::kInfeasible;
   return r;
+}
+
+std::vector<double> PushInside(const std::vector<double>& u, const std::vector<double>& lower,
+                               const std::vector<double>& upper, double push) {
+  std::vector<double> out(u);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double range = upper[i] - lower[i];
+    if (!(range > 0.0)) continue;
+    const double pl = std::min(push * std::max(1.0, std::abs(lower[i])), push * range);
+    const double pu = std::min(push * std::max(1.0, std::abs(upper[i])), push * range);
+    out[i] = std::clamp(out[i], lower[i] + pl, upper[i] - pu);
+  }
+  return out;
 }
 
 std::vector<std::string> SolverNames() {

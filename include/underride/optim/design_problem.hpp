@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "underride/common/case_values.hpp"
+#include "underride/optim/nlp_problem.hpp"
 
 namespace underride::optim {
 
@@ -65,6 +66,15 @@ struct DesignProblem {
   /// constraint tolerance on the kinked boundary (μ_a is a maximum over time) still meets q.
   /// Feasibility is always reported against q itself. 0 ≤ margin < 0.1.
   double margin{1e-3};
+  /// μ_a ≤ q₂ as seen by the solvers: besides the maximum itself, the pulse μ_a(tᵢ) ≤ q₂ at this
+  /// many uniformly spaced times over the first contact (design_optimizer.hpp says why); 0 = the
+  /// maximum only. Needs a model with a trace (Evaluator::EvaluateWithTrace).
+  int pulse_samples{120};
+  /// The gradients (nlp_problem.hpp). Forward differences, h = 1e-4 of each range: at the set-1
+  /// optimum their error against a Richardson-extrapolated reference (rtol 1e-12) is 8e-4 of
+  /// |∇U| and 7e-4 of |∇μ_d| — the same as central differences' 5e-4 (the floor is set by the
+  /// event structure, not by the step; rtol 1e-7…1e-9 gives the same), at half the model runs.
+  FiniteDifferenceSettings gradient{1e-4, false};
 };
 
 /// The thesis's nine design variables. The thesis does not print its "limiting constants"; these

@@ -26,7 +26,11 @@ struct Performance {
   double mu_a{0.0};           ///< normalised peak acceleration
   double mu_e{0.0};           ///< normalised damper energy
   bool reached_limit{false};  ///< the run ended at the guard's angular limit (45°)
+  double contact_end_s{0.0};  ///< end of the first contact (rigid: first separation; lumped: event duration)
   std::vector<std::pair<std::string, double>> quantities;  ///< every named summary value
+  /// μ_a's own time history at the times asked for (EvaluateWithTrace; empty otherwise): the
+  /// normalised acceleration whose maximum over the run is μ_a (0 out of contact).
+  std::vector<double> mu_a_trace;
   /// A named quantity; throws InputError listing the available names.
   [[nodiscard]] double Quantity(const std::string& name) const;
 };
@@ -40,6 +44,12 @@ class Evaluator {
   /// the integration fails.
   [[nodiscard]] virtual Performance Evaluate(const CaseValues& values) const = 0;
   [[nodiscard]] virtual std::string name() const = 0;
+  /// Evaluate() plus Performance::mu_a_trace sampled at `times` (uniformly spaced, s). μ_a is a
+  /// maximum over time; at a minimax optimum several local peaks of the pulse are equal and the
+  /// maximum is not differentiable, while each sample a(tᵢ) is (between changes of the event
+  /// sequence): the optimiser constrains the samples (design_optimizer.hpp). The default runs
+  /// Evaluate() and leaves the trace empty (the model has none: the plain maximum is used).
+  [[nodiscard]] virtual Performance EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const;
   /// A named time-history column (e.g. "x", "v", "a", "contact_force") sampled by linear
   /// interpolation at `times` (s); times after the end of the run take its final value. Throws
   /// InputError for an unknown column (listing the known ones) or a model without histories.
@@ -64,6 +74,8 @@ class RigidImpactEvaluator final : public Evaluator {
  public:
   [[nodiscard]] const Schema& schema() const override;
   [[nodiscard]] Performance Evaluate(const CaseValues& values) const override;
+  /// Trace: contact_force / (m_c · accel_limit_g · g), the measure whose maximum is μ_a.
+  [[nodiscard]] Performance EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const override;
   [[nodiscard]] std::string name() const override { return "rigid_impact"; }
   [[nodiscard]] std::vector<double> EvaluateHistory(const CaseValues& values, const std::string& column,
                                                     const std::vector<double>& times) const override;
@@ -82,6 +94,8 @@ class LumpedImpactEvaluator final : public Evaluator {
   explicit LumpedImpactEvaluator(std::unique_ptr<Schema> schema);
   [[nodiscard]] const Schema& schema() const override { return *schema_; }
   [[nodiscard]] Performance Evaluate(const CaseValues& values) const override;
+  /// Trace: the body deceleration −a_body / (accel_limit_g · g), whose maximum is μ_a (eq 4.13).
+  [[nodiscard]] Performance EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const override;
   [[nodiscard]] std::string name() const override { return "lumped_impact"; }
   [[nodiscard]] std::vector<double> EvaluateHistory(const CaseValues& values, const std::string& column,
                                                     const std::vector<double>& times) const override;

@@ -48,6 +48,9 @@ struct FiniteDifferenceSettings {
 
 /// An NlpProblem whose Gradient() differences Evaluate(). Caches the last value and gradient
 /// point, so a backend that asks for f, g and their derivatives separately runs the model once.
+/// Variables from num_model_variables() on are auxiliary (epigraph bounds): f and g are linear
+/// in them and independent of the model, so their columns come from AuxiliaryDerivatives()
+/// instead of two model runs each.
 class FiniteDifferenceNlp : public NlpProblem {
  public:
   explicit FiniteDifferenceNlp(FiniteDifferenceSettings fd = {}) : fd_(fd) {}
@@ -59,6 +62,14 @@ class FiniteDifferenceNlp : public NlpProblem {
  protected:
   /// The uncached function: f and g at u.
   virtual bool DoEvaluate(const double* u, double* f, double* g) = 0;
+  /// The first variables, which the model sees (default: all).
+  [[nodiscard]] virtual int num_model_variables() const { return num_variables(); }
+  /// ∂f/∂u_i and the Jacobian column ∂g/∂u_i for the auxiliary variables
+  /// i ≥ num_model_variables() (grad_f has n entries, jac_g is m × n row-major; only those
+  /// columns are to be written).
+  virtual void AuxiliaryDerivatives(const double* u, double* grad_f, double* jac_g) const {
+    (void)u, (void)grad_f, (void)jac_g;
+  }
 
  private:
   bool Cached(const double* u, double* f, double* g);
@@ -68,6 +79,36 @@ class FiniteDifferenceNlp : public NlpProblem {
   double last_f_{0.0};
   bool last_ok_{false};
   std::vector<double> lower_, upper_, work_u_, work_g_, work_g2_;
+};
+
+/// Phase I of an NLP (the feasibility problem): in the variables (u, τ),
+///   minimise τ  subject to  g_j(u) ≤ τ,  lower ≤ u ≤ upper,  τ_lo ≤ τ ≤ τ_hi,
+/// whose optimum is the point of least worst violation; any point with τ ≤ 0 is feasible for the
+/// original problem. Started at (u₀, max_j g_j(u₀)), which is feasible for it, so a local solver
+/// stays in a well-posed problem while it walks into the original feasible set — where an
+/// infeasible start leaves SQP's subproblems inconsistent (NLopt SLSQP then converges to an
+/// infeasible stationary point) and sends Ipopt into restoration. Delegates to the original
+/// problem's (cached, finite-difference) evaluations; τ's derivatives are exact.
+class FeasibilityNlp final : public NlpProblem {
+ public:
+  explicit FeasibilityNlp(NlpProblem& inner);
+  [[nodiscard]] int num_variables() const override { return n_ + 1; }
+  [[nodiscard]] int num_constraints() const override { return m_; }
+  void Bounds(double* lower, double* upper) const override;
+  void StartPoint(double* u) const override;
+  bool Evaluate(const double* u, double* f, double* g) override;
+  bool Gradient(const double* u, double* grad_f, double* jac_g) override;
+  [[nodiscard]] std::string VariableName(int i) const override;
+  [[nodiscard]] std::string ConstraintName(int j) const override { return inner_.ConstraintName(j); }
+  [[nodiscard]] long evaluations() const override { return inner_.evaluations(); }
+  /// The start's worst violation max_j g_j(u₀) (the start value of τ).
+  [[nodiscard]] double start_violation() const { return tau0_; }
+
+ private:
+  NlpProblem& inner_;
+  int n_, m_;
+  std::vector<double> u0_, g_, grad_, jac_;
+  double tau0_{0.0};
 };
 
 }  // namespace underride::optim

@@ -4,6 +4,7 @@
 /// public Solve() validates the problem and the options, then calls the backend's private
 /// DoSolve(). Backends are chosen by name from one sorted registry (MakeSolver).
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,6 +35,12 @@ struct SolverOptions {
   /// Ipopt: stop (status acceptable) once the best feasible objective has not improved by 1e-5
   /// (relative) for this many iterations; 0 = off (run to convergence or max_iterations).
   int stall_iterations{25};
+  /// Stop (status solved) as soon as a point meeting the constraints has f ≤ this (phase I:
+  /// "feasible with a margin" is all it needs); −∞ = off.
+  double stop_objective{-std::numeric_limits<double>::infinity()};
+  /// OptimizeDesign: after an infeasible end, up to this many restarts from the start pushed
+  /// inside the box (PushInside with 0.2 + 0.3 k / restarts, k = 1 …; the last is the box centre).
+  int restarts{2};
   ProgressFn progress{};
 };
 
@@ -77,5 +84,10 @@ inline const char* DefaultSolverName() { return "ipopt"; }
 
 /// Largest constraint violation max(0, max_j g_j).
 double MaxViolation(const std::vector<double>& g);
+
+/// Moves u inside [lower, upper] by p_i = min(push·max(1, |bound|), push·(upper − lower)) from
+/// each bound (Ipopt's initial-point projection with bound_push = bound_frac = push).
+std::vector<double> PushInside(const std::vector<double>& u, const std::vector<double>& lower,
+                               const std::vector<double>& upper, double push);
 
 }  // namespace underride::optim

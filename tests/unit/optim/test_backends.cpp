@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
 
 #include "underride/common/error.hpp"
 #include "underride/optim/solver_interface.hpp"
@@ -158,4 +159,59 @@ TEST_CASE("an infeasible problem is reported as infeasible", "[optim][backend]")
     CHECK(r.status != SolverStatus::kAcceptable);
     CHECK(r.max_violation >= 1.0 - 1e-6);
   }
+}
+
+TEST_CASE("phase I: the feasibility NLP walks an infeasible start into the feasible set", "[optim][backend]") {
+  // ProjectionNlp from (0.1, 0.1): g = 0.8. Phase I, min tau s.t. g(u) <= tau, has its optimum at
+  // the corner u = (1, 1), tau = -1 (tau's lower bound); CircleNlp from (-1, 0.5): g = 0.25, and
+  // the phase-I optimum is the centre, tau = -1.
+  for (const char* name : {"ipopt", "nlopt_slsqp", "nlopt_cobyla"}) {
+    const auto solver = MakeSolver(name);
+    SolverOptions o;
+    o.tolerance = 1e-8;
+    const double tol = std::string(name) == "nlopt_cobyla" ? 5e-4 : 1e-5;
+    {
+      ProjectionNlp p;
+      FeasibilityNlp f(p);
+      CHECK(f.num_variables() == 3);
+      CHECK(f.start_violation() == Approx(0.8).epsilon(1e-12));
+      const SolverResult r = solver->Solve(f, o);
+      INFO(name << ": " << r.backend_status);
+      CHECK(r.objective == Approx(-1.0).margin(tol));
+      CHECK(r.u[0] + r.u[1] == Approx(2.0).margin(tol));
+      // Gradient: d tau = 1; each constraint g - tau has the column -1 for tau.
+      std::vector<double> gf(3), jac(3);
+      REQUIRE(f.Gradient(r.u.data(), gf.data(), jac.data()));
+      CHECK(gf[0] == 0.0);
+      CHECK(gf[2] == 1.0);
+      CHECK(jac[0] == Approx(-1.0).margin(1e-9));
+      CHECK(jac[1] == Approx(-1.0).margin(1e-9));
+      CHECK(jac[2] == -1.0);
+    }
+    {
+      // Stopped as soon as a feasible point has tau <= -0.1: feasible for the original problem.
+      CircleNlp p;
+      FeasibilityNlp f(p);
+      SolverOptions os = o;
+      os.stop_objective = -0.1;
+      const SolverResult r = solver->Solve(f, os);
+      INFO(name << ": " << r.backend_status);
+      CHECK(r.status == SolverStatus::kSolved);
+      CHECK(r.objective <= -0.1);
+      CHECK(r.u[0] * r.u[0] + r.u[1] * r.u[1] - 1.0 <= -0.1 + 1e-6);
+      // The backend says why it stopped (a linear objective may jump to tau = -1 in one step,
+      // so the point itself cannot tell).
+      const bool said = r.backend_status.find("STOP_OBJECTIVE_REACHED") != std::string::npos ||
+                        r.backend_status.find("objective target reached") != std::string::npos;
+      CHECK(said);
+    }
+  }
+}
+
+TEST_CASE("PushInside moves a start into the box as Ipopt's bound_push/bound_frac do", "[optim][unit]") {
+  const auto u = PushInside({0.0, 1.0, 0.5, -9.5}, {0.0, 0.0, 0.0, -10.0}, {1.0, 1.0, 1.0, 10.0}, 0.2);
+  CHECK(u[0] == 0.2);                           // min(0.2 max(1, 0), 0.2 * 1)
+  CHECK(u[1] == 0.8);
+  CHECK(u[2] == 0.5);                           // already inside
+  CHECK(u[3] == Approx(-8.0).epsilon(1e-14));   // min(0.2 * 10, 0.2 * 20) from -10
 }

@@ -153,3 +153,39 @@ TEST_CASE("oblique robust design: 50 km/h x 0/15/30 deg, expected and worst case
     CHECK(r.optimum.objective == Approx(agg == Aggregate::kExpected ? usum / wsum : umax).epsilon(1e-12));
   }
 }
+
+TEST_CASE("the pulse bounds and the worst-case epigraph have exact derivatives", "[optim][derivative]") {
+  // f and g are linear in the auxiliary variables s_k (pulse bounds) and t (epigraph); their
+  // Jacobian columns come from DesignNlp::AuxiliaryDerivatives, checked here against differences
+  // of the NLP's own values (exact up to rounding: linear functions).
+  const ModelCase mc = LoadModelCase("thesis-arbitrary");
+  DesignProblem p;
+  p.variables = {{"damper.damping_ratio", 0.1, 2.0, ""}, {"spring.k11", 5e4, 1e7, ""}};
+  p.limits = {0.2, 0.8};
+  p.weights = DefaultWeights(0.2, 0.8);
+  p.scenarios = {{"a0", 0.5, {{"impact.angle_deg", 0.0}}}, {"s30", 0.5, {{"impact.speed_kmh", 30.0}}}};
+  for (const Aggregate agg : {Aggregate::kExpected, Aggregate::kWorstCase}) {
+    p.aggregate = agg;
+    DesignNlp nlp(p, mc.values, *mc.model);
+    const int n = nlp.num_variables(), m = nlp.num_constraints();
+    CHECK(n == 2 + 2 + (agg == Aggregate::kWorstCase ? 1 : 0));
+    std::vector<double> u(static_cast<std::size_t>(n)), gf(u.size()), jac(u.size() * static_cast<std::size_t>(m));
+    nlp.StartPoint(u.data());
+    REQUIRE(nlp.Gradient(u.data(), gf.data(), jac.data()));
+    double f0 = 0.0;
+    std::vector<double> g0(static_cast<std::size_t>(m)), g1(g0.size());
+    REQUIRE(nlp.Evaluate(u.data(), &f0, g0.data()));
+    for (int c = 2; c < n; ++c) {
+      std::vector<double> v = u;
+      const double d = 1e-3;
+      v[static_cast<std::size_t>(c)] -= d;  // inside the box (s, t start at or below their upper bounds)
+      double f1 = 0.0;
+      REQUIRE(nlp.Evaluate(v.data(), &f1, g1.data()));
+      INFO(nlp.VariableName(c));
+      CHECK((f0 - f1) / d == Approx(gf[static_cast<std::size_t>(c)]).margin(1e-9));
+      for (int j = 0; j < m; ++j)
+        CHECK((g0[static_cast<std::size_t>(j)] - g1[static_cast<std::size_t>(j)]) / d ==
+              Approx(jac[static_cast<std::size_t>(j * n + c)]).margin(1e-8));
+    }
+  }
+}

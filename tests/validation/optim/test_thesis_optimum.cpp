@@ -39,17 +39,22 @@ double SpeedAfterImpact(const CaseValues& v) {
 
 }  // namespace
 
-TEST_CASE("Table 3.3 sets 1 and 2: feasible optimum no worse than the printed design (our model)",
+TEST_CASE("Table 3.3, all three sets from scratch by the default solver: feasible, no worse than printed",
           "[optim][validation]") {
+  // The command `underride optimize --preset thesis-arbitrary --constraints Q1,Q2` (default
+  // solver, default options) for each of the thesis's constraint sets (MODEL.md §5).
   const CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
   const RigidImpactEvaluator model;
   const double v1 = SpeedAfterImpact(base);
-  for (int set : {1, 2}) {
-    const DesignResult r = OptimizeDesign(ThesisProblem(set), base, model, "nlopt_slsqp");
+  for (int set : {1, 2, 3}) {
+    const DesignResult r = OptimizeDesign(ThesisProblem(set), base, model, DefaultSolverName());
     const DesignPoint printed = EvaluatePrinted(set, base, model);
-    INFO("set " << set << ": " << r.solver.backend_status << ", U = " << r.optimum.objective
-                << ", printed U = " << printed.objective);
+    INFO("set " << set << ": " << r.solver.backend_status << ", U = " << r.optimum.objective << " (mu_d "
+                << r.optimum.mu_d << ", mu_a " << r.optimum.mu_a << "), printed U = " << printed.objective);
+    // Feasible against q itself (max violation <= 1e-6 of the limits).
     CHECK(r.optimum.feasible);
+    CHECK(r.optimum.mu_d <= GetThesisConstraintSet(set).limits.intrusion * (1 + 1e-6));
+    CHECK(r.optimum.mu_a <= GetThesisConstraintSet(set).limits.acceleration * (1 + 1e-6));
     CHECK(r.optimum.objective <= printed.objective);
     CHECK(r.optimum.objective < r.start.objective);
     // The printed optima violate mu_a <= q2 in the energy-consistent model (MODEL.md §2-3:
@@ -66,25 +71,37 @@ TEST_CASE("Table 3.3 sets 1 and 2: feasible optimum no worse than the printed de
   }
 }
 
-TEST_CASE("Ipopt and NLopt SLSQP agree on the set-2 optimum", "[optim][validation][backend]") {
+TEST_CASE("Ipopt and NLopt agree on the Table 3.3 optima", "[optim][validation][backend]") {
   const CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
   const RigidImpactEvaluator model;
-  SolverOptions o;
-  o.max_iterations = 80;
-  const DesignResult ip = OptimizeDesign(ThesisProblem(2), base, model, "ipopt", o);
-  const DesignResult sq = OptimizeDesign(ThesisProblem(2), base, model, "nlopt_slsqp", o);
-  INFO("ipopt " << ip.optimum.objective << " (" << ip.solver.backend_status << "), slsqp "
-                << sq.optimum.objective << " (" << sq.solver.backend_status << ")");
-  CHECK(ip.optimum.feasible);
-  CHECK(sq.optimum.feasible);
-  // Objectives agree to 2 %: the minimax structure of mu_a (a maximum over time) leaves a flat,
-  // kinked valley in which the two methods stop at different designs of nearly equal U.
-  CHECK(ip.optimum.objective == Approx(sq.optimum.objective).epsilon(0.02));
-  // Both end at or near the acceleration constraint (the objective trades mu_a against 1/mu_e).
-  // Since mu_e counts the free guard's residual energy after "settled" (docs/impact.md), SLSQP's
-  // optimum sits slightly inside it (mu_a = 0.71 with a marginally lower U than Ipopt's), so 10 %.
-  CHECK(ip.optimum.mu_a == Approx(0.75).epsilon(0.10));
-  CHECK(sq.optimum.mu_a == Approx(0.75).epsilon(0.10));
+  for (int set : {1, 2, 3}) {
+    const DesignResult ip = OptimizeDesign(ThesisProblem(set), base, model, "ipopt");
+    // Sets 1 and 2: NLopt SLSQP from the same start. Set 3: its feasible region is a sliver
+    // (a_max within 1.4 % of the bound v1^2/(2 x_max) at x_max = 0.6 m) that SLSQP from the
+    // 'arbitrary' guard misses (it ends in the linear-damper family, 0.2 % over q2, whose best is
+    // infeasible): there NLopt's global strategy (SLSQP multistart) is compared, and SLSQP is
+    // checked as a polish from Ipopt's optimum.
+    const DesignResult nl = OptimizeDesign(ThesisProblem(set), base, model, set < 3 ? "nlopt_slsqp" : "nlopt_multistart");
+    INFO("set " << set << ": ipopt U " << ip.optimum.objective << " (" << ip.solver.backend_status << "), nlopt U "
+                << nl.optimum.objective << " (" << nl.solver.backend_status << ")");
+    REQUIRE(ip.optimum.feasible);
+    REQUIRE(nl.optimum.feasible);
+    // Objectives to 1e-4 relative (observed <= 1.2e-5): the constraints' finite-difference
+    // Jacobians are good to ~5e-4 and both methods stop at that resolution on the active set.
+    CHECK(ip.optimum.objective == Approx(nl.optimum.objective).epsilon(1e-4));
+    // The active constraints agree to 1 % (the optimum is flat along the active set: μ_d and μ_a
+    // trade against each other at nearly equal U).
+    CHECK(ip.optimum.mu_d == Approx(nl.optimum.mu_d).epsilon(0.01));
+    CHECK(ip.optimum.mu_a == Approx(nl.optimum.mu_a).epsilon(0.01));
+    if (set == 3) {
+      const DesignResult polish = OptimizeDesign(ThesisProblem(set), base, model, "nlopt_slsqp", {}, ip.optimum.x);
+      // SLSQP from Ipopt's optimum stays feasible and moves U by at most 1e-3 (observed: 1.4e-4
+      // lower, SQP's sharper end on the active set).
+      CHECK(polish.optimum.feasible);
+      CHECK(polish.optimum.objective <= ip.optimum.objective * (1 + 1e-9));
+      CHECK(polish.optimum.objective == Approx(ip.optimum.objective).epsilon(1e-3));
+    }
+  }
 }
 
 TEST_CASE("a design that reaches the 45 deg limit is charged its residual kinetic energy", "[optim]") {
@@ -110,7 +127,10 @@ TEST_CASE("robust design: expected and worst-case aggregation over impact speeds
                  {"s50", 0.5, {{"impact.speed_kmh", 50.0}}},
                  {"s70", 0.25, {{"impact.speed_kmh", 70.0}}}};
   DesignNlp nlp(p, base, model);
-  CHECK(nlp.num_constraints() == 6);  // mu_d and mu_a in each scenario
+  // Per scenario: mu_d, the maximum mu_a <= s + margin/2 and the pulse samples mu_a(t_i) <= s
+  // (design_optimizer.hpp); variables: the design and one pulse bound s per scenario.
+  CHECK(nlp.num_constraints() == 3 * (2 + p.pulse_samples));
+  CHECK(nlp.num_variables() == 2 + 3);
   const DesignPoint d = nlp.EvaluateDesign({0.4, 1e6});
   REQUIRE(d.scenarios.size() == 3);
   const double mean = 0.25 * d.scenarios[0].objective + 0.5 * d.scenarios[1].objective +
@@ -124,8 +144,8 @@ TEST_CASE("robust design: expected and worst-case aggregation over impact speeds
   DesignProblem w = p;
   w.aggregate = Aggregate::kWorstCase;
   DesignNlp wnlp(w, base, model);
-  CHECK(wnlp.num_variables() == 3);   // + epigraph t
-  CHECK(wnlp.num_constraints() == 9); // + U_s <= t per scenario
+  CHECK(wnlp.num_variables() == 2 + 3 + 1);                   // + epigraph t
+  CHECK(wnlp.num_constraints() == 3 * (2 + p.pulse_samples + 1));  // + U_s <= t per scenario
   const DesignPoint dw = wnlp.EvaluateDesign({0.4, 1e6});
   CHECK(dw.objective == Approx(std::max({dw.scenarios[0].objective, dw.scenarios[1].objective,
                                          dw.scenarios[2].objective})));
@@ -145,9 +165,8 @@ TEST_CASE("robust design: expected and worst-case aggregation over impact speeds
 }
 
 TEST_CASE("Table 3.3: the shipped optima meet every constraint and beat the printed designs", "[optim][validation]") {
-  // data/references/thesis-table-3.3/set{1,2,3}-optimum.toml were found by the commands in their
-  // headers (set 3 needs multistart + Ipopt + SLSQP polish: its feasible region is a sliver, see
-  // docs/optimisation.md). This guards them against model changes and checks the must-show claim.
+  // data/references/thesis-table-3.3/set{1,2,3}-optimum.toml were found by the default command in
+  // their headers. This guards them against model changes and checks the must-show claim.
   const std::string dir = std::string(UNDERRIDE_TEST_DATA_DIR) + "/references/thesis-table-3.3/";
   const RigidImpactEvaluator model;
   const CaseValues arbitrary = impact::LoadCaseValues("thesis-arbitrary");
