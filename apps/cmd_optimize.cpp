@@ -16,6 +16,7 @@ extern const char* const kUsage =
     "usage: underride optimize CASE.toml|--preset NAME --constraints Q1,Q2 [--solver NAME]\n"
     "                          [--weights A1,A2,A3] [--var KEY=LO:HI ...] [--scenarios FILE]\n"
     "                          [--start printed] [--starts N] [--max-iter N] [--stall N]\n"
+    "                          [--restarts N] [--pulse-samples N]\n"
     "                          [--set K=V ...]\n"
     "                          [--json] [--out DIR] [--quiet]\n"
     "\n"
@@ -30,6 +31,10 @@ extern const char* const kUsage =
     "  --start printed      start from Table 3.3's printed optimum of the matching thesis set\n"
     "  --stall N            ipopt: stop after N iterations without a better feasible design\n"
     "                       (default 25; 0 = run to convergence or --max-iter)\n"
+    "  --restarts N         after an infeasible end, restart from the start moved into the box\n"
+    "                       (default 2; 0 = none)\n"
+    "  --pulse-samples N    mu_a <= q2 also at N times of the pulse (default 120; 0 = the\n"
+    "                       maximum only; docs/optimisation.md says why)\n"
     "  --out DIR            write result.json and optimum.toml (the case with the optimal design)\n"
     "examples:\n"
     "  underride optimize --preset thesis-arbitrary --constraints 0.1,1.0\n"
@@ -116,6 +121,8 @@ int Run(Args& args) {
   const auto starts = args.Number("--starts");
   const auto max_iter = args.Number("--max-iter");
   const auto stall = args.Number("--stall");
+  const auto restarts = args.Number("--restarts");
+  const auto pulse_samples = args.Number("--pulse-samples");
   const auto sets = args.Multi("--set");
   const std::string source = CaseSource(args);
   if (!constraints)
@@ -163,6 +170,8 @@ int Run(Args& args) {
   if (starts) opt.starts = static_cast<int>(*starts);
   if (max_iter) opt.max_iterations = static_cast<int>(*max_iter);
   if (stall) opt.stall_iterations = static_cast<int>(*stall);
+  if (restarts) opt.restarts = static_cast<int>(*restarts);
+  if (pulse_samples) problem.pulse_samples = static_cast<int>(*pulse_samples);
   opt.progress = MakeProgress(solver, !json && !quiet);
   if (!json && !quiet)
     std::printf("optimize: %s (%s), solver %s, q = (%g, %g), weights = (%g, %g, %g), %zu variables, %zu scenario(s)\n",
