@@ -38,10 +38,12 @@ struct Block {
   std::vector<std::int64_t> slot0; ///< first force slot of each element
   std::vector<PointState> pts;     ///< ne × npts
   std::vector<double> back;        ///< ne × npts × 6 (003 kinematic) or empty
-  std::vector<double> hgq;         ///< stiffness hourglass generalised forces: hex 12, shell 5 per element
+  std::vector<double> hgq;         ///< last step's hourglass generalised forces (both forms): hex 12, shell 5 per element
   std::vector<double> thick;       ///< shells: current thickness
   std::vector<double> e_int, e_hg; ///< per element cumulative internal / hourglass energy
   std::vector<double> mass_factor; ///< density scale by mass scaling (empty when off)
+  std::vector<double> dt_elem;     ///< stable step of each element at the last pass (mass scaling only)
+  std::vector<double> dt_qfix;     ///< hex: ElemStatus::q_fixed of the last pass (mass scaling only)
   std::vector<double> aux;         ///< discrete: 3 per element (initial length, last force, max |dF/dδ| or |dF/dδ̇|)
   std::vector<double> vol;         ///< hex: initial volume; shell: current area; discrete: OFFSET
   ///< (thick holds the discrete scale factor S)
@@ -52,6 +54,9 @@ struct Block {
   bool rigid{false};               ///< part of a *MAT_RIGID body: no element forces
   std::vector<double> sec_y, sec_z, sec_w;
   double sec_area{0.0}, sec_iy{0.0}, sec_iz{0.0};
+  /// beams: the twist's share of the fibres' shear strain, J/(κ Σ w (y² + z²)), so that the
+  /// torque is G·J·θ' with Saint-Venant's J of the section (BeamSectionPoints)
+  double torsion_factor{1.0};
   std::vector<Index> orient;       ///< orientation node per beam (kNone → tracked frame)
   std::vector<double> e2;          ///< beams: 3 per element, local y axis (tracked)
 };
@@ -72,6 +77,7 @@ struct WallState {
   bool finite{false};
   double len_l{0}, len_m{0};
   double tol{0.0};  ///< penetration beyond which a node counts as behind the wall (1e-6 × model size)
+  double pending{0.0};  ///< work of the last step's impulses still to be booked (RigidWalls)
 };
 
 /// A *MAT_RIGID part as one rigid body: nodal masses lumped as usual, body mass, centre and
@@ -117,8 +123,10 @@ struct Engine {
   long cycle{0};
   // energies
   double w_ext{0.0}, e_rw{0.0}, e0{0.0}, added_mass{0.0}, e_discrete{0.0};
+  double e_ms{0.0};  ///< kinetic energy of the mass added during the run (mass scaling), ½ Δm v²
   // per-node part (for matsum), first part that uses the node
   std::vector<Index> node_part;
+  std::vector<std::uint8_t> rigid_node;  ///< 1 for nodes of rigid bodies (empty: none)
 };
 
 }  // namespace underride::fe::detail

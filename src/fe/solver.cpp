@@ -238,6 +238,24 @@ void BeamSectionPoints(const Section& sec, Block& b) {
     b.sec_iy += b.sec_w[k] * b.sec_z[k] * b.sec_z[k];
     b.sec_iz += b.sec_w[k] * b.sec_y[k] * b.sec_y[k];
   }
+  // Saint-Venant torsion constant J: the fibres' shear strains from the twist, γ = r θ', would
+  // give κ × the polar moment Σ w r² (1.12 × Bredt's J for the 60 × 60 × 5 box, 0.99 × Saint-
+  // Venant's for a square bar, 4.2 × for a 4:1 flat bar). Thin-walled box (Bredt):
+  // J = 4 A_m² w / s_m with the mid-line area A_m = (ts1 − w)(tt1 − w) and perimeter s_m;
+  // rectangle a × c (a ≥ c): J = β a c³, β = 1/3 − 0.21 (c/a)(1 − (c/a)⁴/12) (Roark);
+  // tube: π (d_o⁴ − d_i⁴)/32.
+  double J = 0.0;
+  if (sec.shape == BeamShape::kRectangle) {
+    const double a = std::max(sec.ts1, sec.tt1), c = std::min(sec.ts1, sec.tt1), r = c / a;
+    J = (1.0 / 3.0 - 0.21 * r * (1.0 - r * r * r * r / 12.0)) * a * c * c * c;
+  } else if (sec.shape == BeamShape::kBox) {
+    const double am = (sec.ts1 - sec.wall) * (sec.tt1 - sec.wall), sm = 2.0 * ((sec.ts1 - sec.wall) + (sec.tt1 - sec.wall));
+    J = 4.0 * am * am * sec.wall / sm;
+  } else {
+    const double d4 = sec.ts1 * sec.ts1 * sec.ts1 * sec.ts1 - sec.ts2 * sec.ts2 * sec.ts2 * sec.ts2;
+    J = std::numbers::pi * d4 / 32.0;
+  }
+  b.torsion_factor = J / (b.shear_factor * (b.sec_iy + b.sec_iz));
 }
 
 }  // namespace
@@ -296,12 +314,12 @@ void Setup(Engine& eng, const Model& m) {
       const std::size_t ne = list.size();
       b.nodes_per_elem = kind == 0 ? 8 : kind == 1 ? 4 : 2;
       b.npts = kind == 1 ? sec.nip : 1;
+      b.shear_factor = sec.shear_factor > 0.0 ? sec.shear_factor : 5.0 / 6.0;
       if (kind == 3) {
         BeamSectionPoints(sec, b);
         b.npts = static_cast<int>(b.sec_w.size());
       }
       b.nip = b.npts;
-      b.shear_factor = sec.shear_factor > 0.0 ? sec.shear_factor : 5.0 / 6.0;
       b.thickness_update = m.controls.shell_thickness_update;
       GaussLegendre(b.nip, b.gauss_z, b.gauss_w);
       b.conn.resize(ne * static_cast<std::size_t>(b.nodes_per_elem));
@@ -321,7 +339,7 @@ void Setup(Engine& eng, const Model& m) {
       }
       b.pts.assign(ne * static_cast<std::size_t>(b.npts), PointState{});
       if (b.mat.kinematic()) b.back.assign(6 * ne * static_cast<std::size_t>(b.npts), 0.0);
-      if (b.hg.stiffness()) b.hgq.assign((kind == 0 ? 12 : 5) * ne, 0.0);
+      if ((kind == 0 || kind == 1) && b.hg.active()) b.hgq.assign((kind == 0 ? 12 : 5) * ne, 0.0);
       b.e_int.assign(ne, 0.0);
       b.e_hg.assign(ne, 0.0);
       b.vol.assign(ne, 0.0);
@@ -512,6 +530,8 @@ void Setup(Engine& eng, const Model& m) {
           }
     std::sort(rb.nodes.begin(), rb.nodes.end());
     if (rb.nodes.empty()) continue;
+    if (eng.rigid_node.empty()) eng.rigid_node.assign(nn, 0);
+    for (Index n : rb.nodes) eng.rigid_node[static_cast<std::size_t>(n)] = 1;
     double xc[3] = {0, 0, 0};
     for (Index n : rb.nodes) {
       const std::size_t i = static_cast<std::size_t>(n);
@@ -814,6 +834,10 @@ PassResult ElementPass(Engine& eng, double dt) {
         case BlockKind::kBeam: st = BeamUpdate(eng, b, ue, dt); break;
       }
       dtmin = std::min(dtmin, st.dt);
+      if (!b.dt_elem.empty()) {
+        b.dt_elem[ue] = st.dt;
+        if (!b.dt_qfix.empty()) b.dt_qfix[ue] = st.q_fixed;
+      }
       if (st.error != 0) bad = std::min(bad, e);
     }
     if (bad < ne && r.error == 0) {
@@ -854,6 +878,77 @@ PassResult ElementPass(Engine& eng, double dt) {
     }
   }
   return r;
+}
+
+/// Mass scaling (DT2MS < 0): every element whose TSSFAC·Δt_e (from the last pass, Block::dt_elem)
+/// is below `target` gets its density scaled so that its limit becomes target/TSSFAC: by
+/// (target/(TSSFAC·Δt_e))² for shells and beams (Δt = ℓ/c ∝ √ρ); for hexes through
+/// Δt = ℓ/(Q + √(Q² + c²)), Q = Q₂c + Q_fix with the bulk-viscosity part Q_fix = Q₁ℓ|ε̇_kk| that
+/// mass does not scale: ℓ from the last Δt_e, then c' = −aQ₂ + √(a²Q₂² + a² − 2aQ_fix), a = ℓ/Δt*,
+/// and ρ' = ρ (c/c')² (capped at 10⁴ × where Q_fix alone holds the step below the target). The
+/// added mass (and the matching rotational inertia of shells and beams) is lumped to its nodes as
+/// the element's own mass is. Called after every pass (MS1ST = 0, LS-DYNA's default) or only
+/// at the first (MS1ST = 1). Mass added to a moving node at v_{n+½} carries ½Δm v² that no force
+/// supplied: it is booked in eng.e_ms, which the energy ratio counts as input. Returns the
+/// smallest element step after scaling.
+double ScaleMasses(Engine& eng, double target, double tssfac, double dt_crit) {
+  if (tssfac * dt_crit >= target) return dt_crit;
+  double dt_new = 1e300;
+  for (Block& b : eng.blocks) {
+    if (b.dt_elem.empty()) continue;
+    for (std::size_t e = 0; e < b.elem.size(); ++e) {
+      const double dte = b.dt_elem[e];
+      if (!(tssfac * dte < target)) {
+        dt_new = std::min(dt_new, dte);
+        continue;
+      }
+      double fac = (target / (tssfac * dte)) * (target / (tssfac * dte));
+      if (b.kind == BlockKind::kHex) {
+        const double c = std::sqrt(b.mat.M() / (b.mat.rho * b.mass_factor[e]));
+        const double qf = b.dt_qfix[e], q2 = eng.model->controls.bulk_q2;
+        const double X = q2 * c + qf;
+        const double le = dte * (X + std::sqrt(X * X + c * c));
+        const double a = le * tssfac / target;
+        const double disc = a * a * q2 * q2 + a * a - 2.0 * a * qf;
+        const double c_new = disc > 0.0 ? -a * q2 + std::sqrt(disc) : 0.0;
+        fac = c_new > 0.0 ? std::min((c / c_new) * (c / c_new), 1e4) : 1e4;
+      }
+      fac *= 1.0 + 1e-9;
+      const double m_elem = [&] {
+        const double rho = b.mat.rho * b.mass_factor[e];
+        switch (b.kind) {
+          case BlockKind::kHex: return rho * b.vol[e];                  // initial volume
+          case BlockKind::kShell: return rho * b.vol[e] * b.thick[e];   // current area × thickness
+          case BlockKind::kBeam: return rho * b.sec_area * b.vol[e];    // initial length
+          case BlockKind::kDiscrete: break;
+        }
+        return 0.0;
+      }();
+      b.mass_factor[e] *= fac;
+      b.dt_elem[e] = b.kind == BlockKind::kHex && fac < 1e4 ? target / tssfac : dte * std::sqrt(fac);
+      dt_new = std::min(dt_new, b.dt_elem[e]);
+      const Index* cn = &b.conn[e * static_cast<std::size_t>(b.nodes_per_elem)];
+      const bool tri = b.kind == BlockKind::kShell && cn[3] == cn[2];
+      const int nk = b.kind == BlockKind::kHex ? 8 : b.kind == BlockKind::kBeam ? 2 : (tri ? 3 : 4);
+      const double dm = (fac - 1.0) * m_elem / nk;
+      double r2 = 0.0;  // rotational inertia per unit mass, as the element's own lumping
+      if (b.kind == BlockKind::kShell) r2 = b.thick[e] * b.thick[e] / 12.0 + b.vol[e] / 6.0;
+      if (b.kind == BlockKind::kBeam) r2 = b.vol[e] * b.vol[e] / 8.0 + (b.sec_iy + b.sec_iz) / b.sec_area;
+      for (int k = 0; k < nk; ++k) {
+        const std::size_t i = static_cast<std::size_t>(cn[k]);
+        double v2 = 0.0, w2 = 0.0;
+        for (std::size_t d = 0; d < 3; ++d) {
+          v2 += eng.v[3 * i + d] * eng.v[3 * i + d];
+          w2 += eng.w[3 * i + d] * eng.w[3 * i + d];
+        }
+        eng.mass[i] += dm;
+        eng.rot_inertia[i] += dm * r2;
+        eng.added_mass += dm;
+        eng.e_ms += 0.5 * dm * (v2 + r2 * w2);
+      }
+    }
+  }
+  return dt_new;
 }
 
 void ExternalForces(Engine& eng, double t) {
@@ -899,16 +994,20 @@ void Accelerations(Engine& eng) {
 
 /// Kinematic rigid-wall constraint on v_{n+3/2} (nodes may not cross the plane during the next
 /// step dt). Moving wall: momentum exchange along the normal solved for the contacting set.
-/// Energy removed by the impulses is added to eng.e_rw.
+/// Energy removed by the impulses is added to eng.e_rw, booked against the kinetic energy the
+/// central difference conserves, T_{n+1} = ½ m v_{n+½}·v_{n+3/2} (see Kinematics): an impulse
+/// m Δv applied to v_{n+3/2} enters T_{n+1} = ½ m v_{n+½}·v_{n+3/2} as ½ m Δv·v_{n+½} (booked
+/// now) and T_{n+2} = ½ m v_{n+3/2}·v_{n+5/2} − … as ½ m Δv·v_{n+3/2} with the corrected v_{n+3/2}
+/// (booked at the next call from WallState::pending), in all m Δv·½(v_{n+½} + v_{n+3/2}).
 void RigidWalls(Engine& eng, double dt, double dt_avg) {
   for (WallState& ws : eng.walls) {
     ws.impulse = {0, 0, 0};
     const double* n = ws.n.data();
     // pass 1: contacting set with the predicted wall motion
-    static thread_local std::vector<std::pair<Index, double>> contact;  // node, c_i = −g/dt
+    static thread_local std::vector<std::pair<Index, double>> contact;  // index into ws.nodes, c_i = −g/dt
     contact.clear();
-    for (Index nd : ws.nodes) {
-      const std::size_t i = static_cast<std::size_t>(nd);
+    for (std::size_t j = 0; j < ws.nodes.size(); ++j) {
+      const std::size_t i = static_cast<std::size_t>(ws.nodes[j]);
       if (eng.fixed[6 * i] && eng.fixed[6 * i + 1] && eng.fixed[6 * i + 2]) continue;
       double g = 0.0, vn = 0.0;
       for (std::size_t k = 0; k < 3; ++k) {
@@ -926,7 +1025,7 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
         }
         if (pl < 0.0 || pl > ws.len_l || pm < 0.0 || pm > ws.len_m) continue;
       }
-      contact.emplace_back(nd, -std::max(g, 0.0) / dt);
+      contact.emplace_back(static_cast<Index>(j), -std::max(g, 0.0) / dt);
     }
     // Moving wall: V' = (M V + Σ m_i (v_i − c_i)) / (M + Σ m_i) over the nodes it pushes; a
     // node the solved wall would have to pull (v_i > V' + c_i) is released and V' re-solved.
@@ -934,8 +1033,8 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
     if (ws.moving) {
       for (int it = 0; it < 8; ++it) {
         double sum_m = 0.0, sum_mv = 0.0;
-        for (const auto& [nd, ci] : contact) {
-          const std::size_t i = static_cast<std::size_t>(nd);
+        for (const auto& [j, ci] : contact) {
+          const std::size_t i = static_cast<std::size_t>(ws.nodes[static_cast<std::size_t>(j)]);
           const double vn = eng.v[3 * i] * n[0] + eng.v[3 * i + 1] * n[1] + eng.v[3 * i + 2] * n[2];
           sum_m += eng.mass[i];
           sum_mv += eng.mass[i] * (vn - ci);
@@ -943,24 +1042,18 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
         V = (ws.mass * ws.v + sum_mv) / (ws.mass + sum_m);
         const std::size_t before = contact.size();
         std::erase_if(contact, [&](const std::pair<Index, double>& c) {
-          const std::size_t i = static_cast<std::size_t>(c.first);
+          const std::size_t i = static_cast<std::size_t>(ws.nodes[static_cast<std::size_t>(c.first)]);
           const double vn = eng.v[3 * i] * n[0] + eng.v[3 * i + 1] * n[1] + eng.v[3 * i + 2] * n[2];
           return vn > V + c.second;
         });
         if (contact.size() == before) break;
       }
     }
-    if (contact.empty()) {
-      ws.force = {0, 0, 0};
-      continue;
-    }
-    // Energy removed = −(work of the impulses along the velocity path): an impulse J on a node
-    // whose velocity goes from v_{n+½} (= predicted − Δt_avg a) to the corrected v does work
-    // J·(v_{n+½} + v)/2; a node resting on the wall (both zero) gives none.
-    double work = 0.0;
+    double work = ws.pending;  // second halves of the last step's impulses
+    double next = 0.0;         // this step's second halves
     Vec3 J{0, 0, 0};
-    for (const auto& [nd, ci] : contact) {
-      const std::size_t i = static_cast<std::size_t>(nd);
+    for (const auto& [j, ci] : contact) {
+      const std::size_t i = static_cast<std::size_t>(ws.nodes[static_cast<std::size_t>(j)]);
       double* v = &eng.v[3 * i];
       const double* a = &eng.a[3 * i];
       const double mi = eng.mass[i];
@@ -977,18 +1070,26 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
       }
       for (std::size_t k = 0; k < 3; ++k) {
         if (eng.fixed[6 * i + k]) continue;
-        const double vold = v[k] - dt_avg * a[k];
+        const double vold = v[k] - dt_avg * a[k];  // v_{n+½}
         v[k] += dv[k];
         J[k] += mi * dv[k];
-        work += mi * dv[k] * 0.5 * (vold + v[k]);
+        work += 0.5 * mi * dv[k] * vold;
+        next += 0.5 * mi * dv[k] * v[k];
       }
     }
     if (ws.moving) {
       const double Jn = -(J[0] * n[0] + J[1] * n[1] + J[2] * n[2]);  // impulse on the wall along n
-      work += Jn * 0.5 * (ws.v + V);
-      ws.v = V;
+      const double V_new = contact.empty() ? ws.v : V;
+      work += 0.5 * Jn * ws.v;
+      next += 0.5 * Jn * V_new;
+      ws.v = V_new;
     }
+    ws.pending = next;
     eng.e_rw -= work;
+    if (contact.empty()) {
+      ws.force = {0, 0, 0};
+      continue;
+    }
     // force by the nodes on the wall = −(impulse on the nodes)/Δt
     for (std::size_t k = 0; k < 3; ++k) {
       ws.impulse[k] = -J[k];
@@ -1002,7 +1103,7 @@ void RigidWalls(Engine& eng, double dt, double dt_avg) {
 namespace detail {
 namespace {
 
-constexpr std::uint64_t kCheckpointMagic = 0x31504b4345464655ULL;  // "UFFECKP1"
+constexpr std::uint64_t kCheckpointMagic = 0x32504b4345464655ULL;  // "UFFECKP2"
 
 /// Visits every piece of engine state that evolves in time (checkpoint/restart).
 /// `all` false: only what a step changes and the next step reads (the step-rejection snapshot:
@@ -1064,10 +1165,11 @@ void SaveSnapshot(Engine& eng, Snapshot& s) {
       s.pv[ip++].assign(vec.begin(), vec.end());
     }
   }, false);
-  s.walls.resize(2 * eng.walls.size());
+  s.walls.resize(3 * eng.walls.size());
   for (std::size_t k = 0; k < eng.walls.size(); ++k) {
-    s.walls[2 * k] = eng.walls[k].s;
-    s.walls[2 * k + 1] = eng.walls[k].v;
+    s.walls[3 * k] = eng.walls[k].s;
+    s.walls[3 * k + 1] = eng.walls[k].v;
+    s.walls[3 * k + 2] = eng.walls[k].pending;
   }
   s.t = eng.t;
   s.w_ext = eng.w_ext;
@@ -1088,8 +1190,9 @@ void RestoreSnapshot(Engine& eng, const Snapshot& s) {
     }
   }, false);
   for (std::size_t k = 0; k < eng.walls.size(); ++k) {
-    eng.walls[k].s = s.walls[2 * k];
-    eng.walls[k].v = s.walls[2 * k + 1];
+    eng.walls[k].s = s.walls[3 * k];
+    eng.walls[k].v = s.walls[3 * k + 1];
+    eng.walls[k].pending = s.walls[3 * k + 2];
   }
   eng.t = s.t;
   eng.w_ext = s.w_ext;
@@ -1098,28 +1201,53 @@ void RestoreSnapshot(Engine& eng, const Snapshot& s) {
 }
 
 struct Scalars {
-  double t, dt, dt0, w_ext, e_rw, e0, added_mass, next_sample, next_state, next_ckpt;
+  double t, dt, dt0, w_ext, e_rw, e0, added_mass, e_ms, next_sample, next_state, next_ckpt, next_matsum, next_nodout,
+      next_rwforc;
   long cycle;
   std::uint64_t nn, nslots, nblocks;
 };
 
-void WriteCheckpoint(Engine& eng, const std::string& path, const Scalars& sc) {
-  std::ofstream os(path, std::ios::binary);
+/// The histories and the VTU state list travel with the checkpoint, so that a restarted run's
+/// outputs are continuous even when the first run was killed before writing its files.
+struct HistoryRefs {
+  std::vector<const std::vector<double>*> columns;
+  std::vector<std::pair<double, std::string>>* states{nullptr};
+};
+
+void WriteCheckpoint(Engine& eng, const std::string& path, const Scalars& sc, const HistoryRefs& h) {
+  // written to a temporary file and renamed, so that a crash while writing keeps the last one
+  const std::string tmp = path + ".tmp";
+  std::ofstream os(tmp, std::ios::binary);
   if (!os) throw InputError(InputError::Detail{{path, 0}, "checkpoint_path", "cannot write checkpoint", "", "", "check the directory"});
   os.write(reinterpret_cast<const char*>(&kCheckpointMagic), sizeof kCheckpointMagic);
   os.write(reinterpret_cast<const char*>(&sc), sizeof sc);
   for (const WallState& w : eng.walls) {
     os.write(reinterpret_cast<const char*>(&w.s), sizeof w.s);
     os.write(reinterpret_cast<const char*>(&w.v), sizeof w.v);
+    os.write(reinterpret_cast<const char*>(&w.pending), sizeof w.pending);
   }
-  VisitState(eng, [&](auto& vec) {
+  auto put = [&](const auto& vec) {
     const std::uint64_t n = vec.size();
     os.write(reinterpret_cast<const char*>(&n), sizeof n);
     os.write(reinterpret_cast<const char*>(vec.data()), static_cast<std::streamsize>(n * sizeof(vec[0])));
-  });
+  };
+  VisitState(eng, put);
+  for (const std::vector<double>* c : h.columns) put(*c);
+  const std::uint64_t ns = h.states ? h.states->size() : 0;
+  os.write(reinterpret_cast<const char*>(&ns), sizeof ns);
+  for (std::uint64_t k = 0; k < ns; ++k) {
+    const auto& [t, name] = (*h.states)[k];
+    os.write(reinterpret_cast<const char*>(&t), sizeof t);
+    put(name);
+  }
+  os.close();
+  if (!os) throw InputError(InputError::Detail{{path, 0}, "checkpoint_path", "cannot write checkpoint", "", "", "check the disk space"});
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw InputError(InputError::Detail{{path, 0}, "checkpoint_path", "cannot write checkpoint", ec.message(), "", "check the directory"});
 }
 
-Scalars ReadCheckpoint(Engine& eng, const std::string& path) {
+Scalars ReadCheckpoint(Engine& eng, const std::string& path, const HistoryRefs& h) {
   std::ifstream is(path, std::ios::binary);
   auto bad = [&](const std::string& what) {
     return InputError(InputError::Detail{{path, 0}, "restart_from", what, "", "a checkpoint written by the same model", "rerun from the start"});
@@ -1135,6 +1263,7 @@ Scalars ReadCheckpoint(Engine& eng, const std::string& path) {
   for (WallState& w : eng.walls) {
     is.read(reinterpret_cast<char*>(&w.s), sizeof w.s);
     is.read(reinterpret_cast<char*>(&w.v), sizeof w.v);
+    is.read(reinterpret_cast<char*>(&w.pending), sizeof w.pending);
   }
   bool ok = true;
   VisitState(eng, [&](auto& vec) {
@@ -1147,28 +1276,89 @@ Scalars ReadCheckpoint(Engine& eng, const std::string& path) {
     is.read(reinterpret_cast<char*>(vec.data()), static_cast<std::streamsize>(n * sizeof(vec[0])));
   });
   if (!ok || !is) throw bad("checkpoint is truncated or belongs to a different model");
+  constexpr std::uint64_t kMaxLength = std::uint64_t{1} << 36;
+  auto get = [&](auto& vec) {
+    std::uint64_t n = 0;
+    is.read(reinterpret_cast<char*>(&n), sizeof n);
+    if (!is || n > kMaxLength) throw bad("checkpoint is truncated");
+    vec.resize(n);
+    is.read(reinterpret_cast<char*>(vec.data()), static_cast<std::streamsize>(n * sizeof(vec[0])));
+  };
+  for (const std::vector<double>* c : h.columns) get(*const_cast<std::vector<double>*>(c));  // the caller's own histories
+  std::uint64_t ns = 0;
+  is.read(reinterpret_cast<char*>(&ns), sizeof ns);
+  if (!is || ns > kMaxLength) throw bad("checkpoint is truncated");
+  for (std::uint64_t k = 0; k < ns; ++k) {
+    double t = 0.0;
+    std::string name;
+    is.read(reinterpret_cast<char*>(&t), sizeof t);
+    get(name);
+    if (h.states) h.states->emplace_back(t, name);
+  }
+  if (!is) throw bad("checkpoint is truncated");
   return sc;
 }
 
-struct Energies {
-  double ke{0}, ie{0}, hg{0};
+/// Nodal velocities and accelerations at t_{n+1} for the outputs. Inside the loop the outputs
+/// are taken after the step's velocity update and constraints (rigid walls, rigid bodies), from
+/// v_{n+½} saved before it: v_{n+1} = ½(v_{n+½} + v_{n+3/2}), a_{n+1} = (v_{n+3/2} − v_{n+½})/Δt̄,
+/// and the kinetic energy is the one the central difference conserves,
+///   T_{n+1} = ½ Σ m v_{n+½}·v_{n+3/2}   (+ the same for rotations and moving walls):
+/// with a constant step, T_{n+1} − T_n = ½ m v_{n+½}·(v_{n+3/2} − v_{n−½}) = ½Δt (f_n + f_{n+1})·v_{n+½}
+/// exactly, the trapezoidal work that the elements book as internal energy, whatever the force
+/// law; so the energy ratio stays 1 through impacts that put energy into the mesh's highest
+/// modes, where ½ m v²_{n+1} errs by O((ωΔt)²) (≈ 80 % of the energy in a mode at TSSFAC 0.9).
+/// T equals ½ m v² to O(Δt²) for resolved motion; a node a rigid wall holds at rest has none.
+/// Nodes of rigid bodies count ½ m |v_{n+½} + ½Δt a_{n+1}|² with their nodal accelerations
+/// (their velocities are the body's, whose own update conserves the torque-free kinetic energy;
+/// the product form would read a spinning body's as T cos ωΔt).
+/// Before the update (t = 0, a failed step) the predictor v_{n+½} + half·a is used.
+struct Kinematics {
+  const Engine* eng{nullptr};
+  const double* vh{nullptr};      ///< v_{n+½} (null: predictor)
+  const double* wh{nullptr};      ///< ω_{n+½}
+  const double* wall_vh{nullptr}; ///< moving walls' velocity before the update
+  double half{0.0};               ///< predictor: v + half·a
+  double inv_dta{0.0};            ///< 1/Δt̄ of the update
+  const double* vr{nullptr};      ///< with vh: rigid-body nodes' v_{n+½} + ½Δt a_{n+1} (before the projection)
+  const double* wr{nullptr};
+  [[nodiscard]] double V(std::size_t j) const { return vh ? 0.5 * (vh[j] + eng->v[j]) : eng->v[j] + half * eng->a[j]; }
+  [[nodiscard]] double W(std::size_t j) const {
+    return wh ? 0.5 * (wh[j] + eng->w[j]) : eng->w[j] + half * eng->alpha[j];
+  }
+  [[nodiscard]] double A(std::size_t j) const { return vh ? (eng->v[j] - vh[j]) * inv_dta : eng->a[j]; }
 };
 
-/// Kinetic energy at integer time with v_{n+1} = v_{n+½} + ½ Δt_{n+½} a_{n+1}.
-double KineticEnergy(const Engine& eng, double half) {
-  double ke = 0.0;
-  for (std::size_t i = 0; i < eng.nn; ++i) {
-    double s = 0.0, r = 0.0;
-    for (std::size_t k = 0; k < 3; ++k) {
-      const double v = eng.v[3 * i + k] + half * eng.a[3 * i + k];
-      const double w = eng.w[3 * i + k] + half * eng.alpha[3 * i + k];
+/// ½ m v·v of node i (T of Kinematics)
+[[nodiscard]] inline double NodeKinetic(const Kinematics& kin, std::size_t i) {
+  const Engine& eng = *kin.eng;
+  double s = 0.0, r = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t j = 3 * i + k;
+    if (kin.vh) {
+      if (kin.vr && eng.rigid_node[i] != 0) {
+        s += kin.vr[j] * kin.vr[j];
+        r += kin.wr[j] * kin.wr[j];
+      } else {
+        s += kin.vh[j] * eng.v[j];
+        r += kin.wh[j] * eng.w[j];
+      }
+    } else {
+      const double v = kin.V(j), w = kin.W(j);
       s += v * v;
       r += w * w;
     }
-    ke += 0.5 * (eng.mass[i] * s + eng.rot_inertia[i] * r);
   }
-  for (const WallState& w : eng.walls)
-    if (w.moving) ke += 0.5 * w.mass * w.v * w.v;
+  return 0.5 * (eng.mass[i] * s + eng.rot_inertia[i] * r);
+}
+
+double KineticEnergy(const Kinematics& kin) {
+  const Engine& eng = *kin.eng;
+  double ke = 0.0;
+  for (std::size_t i = 0; i < eng.nn; ++i) ke += NodeKinetic(kin, i);
+  for (std::size_t k = 0; k < eng.walls.size(); ++k)
+    if (eng.walls[k].moving)
+      ke += 0.5 * eng.walls[k].mass * (kin.wall_vh ? kin.wall_vh[k] * eng.walls[k].v : eng.walls[k].v * eng.walls[k].v);
   return ke;
 }
 
@@ -1228,6 +1418,10 @@ RunResult Run(const Model& m, const RunOptions& o) {
   const double t_end = o.end_time > 0.0 ? o.end_time : m.controls.end_time;
   const long end_cycle = o.max_cycles > 0 ? o.max_cycles : m.controls.end_cycle;
   const double dt_glstat = m.output.glstat_dt > 0.0 ? m.output.glstat_dt : (t_end > 0.0 ? t_end / 1000.0 : 1e300);
+  // each history at its own *DATABASE_… interval; one not given follows glstat's
+  const double dt_matsum = m.output.matsum_dt > 0.0 ? m.output.matsum_dt : dt_glstat;
+  const double dt_nodout = m.output.nodout_dt > 0.0 ? m.output.nodout_dt : dt_glstat;
+  const double dt_rwforc = m.output.rwforc_dt > 0.0 ? m.output.rwforc_dt : dt_glstat;
   const double dt_states = m.output.states_dt;
   const bool files = !o.out_dir.empty();
   if (files) {
@@ -1261,35 +1455,27 @@ RunResult Run(const Model& m, const RunOptions& o) {
     message = fail_message(pr, 0.0);
   }
   const Controls& ct = m.controls;
-  // mass scaling (DT2MS ≠ 0): elements whose TSSFAC·Δt_e is below the target get density
-  // scaled by (target / (TSSFAC·Δt_e))²; the added mass is reported.
+  // mass scaling (DT2MS < 0, ScaleMasses): at the first step, and after every pass unless MS1ST
+  const double ms_target = ct.tssfac * std::abs(ct.dt2ms);
+  const bool ms_every_cycle = ct.dt2ms != 0.0 && !ct.ms1st;
   if (ct.dt2ms != 0.0 && pr.error == 0) {
-    const double target = ct.tssfac * std::abs(ct.dt2ms);
     for (Block& b : eng.blocks) {
-      if (b.kind == BlockKind::kDiscrete || b.kind == BlockKind::kBeam || b.rigid) continue;  // beams: not scaled
+      if (b.kind == BlockKind::kDiscrete || b.rigid) continue;
       b.mass_factor.assign(b.elem.size(), 1.0);
-      for (std::size_t e = 0; e < b.elem.size(); ++e) {
-        ElemStatus st = b.kind == BlockKind::kHex ? HexUpdate(eng, b, e, 0.0, ct.bulk_q1, ct.bulk_q2) : ShellUpdate(eng, b, e, 0.0);
-        if (ct.tssfac * st.dt >= target) continue;
-        const double fac = std::pow(target / (ct.tssfac * st.dt), 2) * (1.0 + 1e-9);
-        b.mass_factor[e] = fac;
-        const Index* cn = &b.conn[e * static_cast<std::size_t>(b.nodes_per_elem)];
-        if (b.kind == BlockKind::kHex) {
-          const double dm = (fac - 1.0) * b.mat.rho * b.vol[e] / 8.0;
-          for (int k = 0; k < 8; ++k) eng.mass[static_cast<std::size_t>(cn[k])] += dm;
-        } else {
-          const bool tri = cn[3] == cn[2];
-          const double A = b.vol[e], t = b.thick[e];
-          const int nk = tri ? 3 : 4;
-          const double dm = (fac - 1.0) * b.mat.rho * A * t / nk;
-          for (int k = 0; k < nk; ++k) {
-            eng.mass[static_cast<std::size_t>(cn[k])] += dm;
-            eng.rot_inertia[static_cast<std::size_t>(cn[k])] += dm * (t * t / 12.0 + A / 6.0);
-          }
-        }
-      }
+      b.dt_elem.assign(b.elem.size(), 1e300);
+      if (b.kind == BlockKind::kHex) b.dt_qfix.assign(b.elem.size(), 0.0);
     }
-    pr = ElementPass(eng, 0.0);
+    pr = ElementPass(eng, 0.0);  // fills dt_elem
+    if (ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit) != pr.dt_crit) pr = ElementPass(eng, 0.0);
+    // mass added before the start is part of the model as run: E₀ (below) includes its kinetic
+    // energy, and the added mass is recounted from the nodal masses
+    eng.added_mass = 0.0;
+    eng.e_ms = 0.0;
+    if (!ms_every_cycle)
+      for (Block& b : eng.blocks) {
+        b.dt_elem.clear();
+        b.dt_qfix.clear();
+      }
   }
   for (std::size_t i = 0; i < eng.nn; ++i) {
     eng.added_mass += eng.mass[i] - eng.mass0[i];
@@ -1307,11 +1493,22 @@ RunResult Run(const Model& m, const RunOptions& o) {
   res.summary.dt_initial = dt;
   res.summary.dt_min = dt;
   res.summary.dt_max = dt;
-  double next_sample = 0.0, next_state = 0.0;
+  double next_sample = 0.0, next_state = 0.0, next_matsum = 0.0, next_nodout = 0.0, next_rwforc = 0.0;
   double next_ckpt = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
   bool restarted = false;
+  const HistoryRefs history_refs = [&] {
+    HistoryRefs h;
+    for (const auto& cols : {res.energies.ColumnData(), res.parts.ColumnData(), res.nodes.ColumnData(), res.walls.ColumnData()})
+      h.columns.insert(h.columns.end(), cols.begin(), cols.end());
+    h.states = &states;
+    return h;
+  }();
   if (!o.restart_from.empty()) {
-    const Scalars sc = ReadCheckpoint(eng, o.restart_from);
+    const Scalars sc = ReadCheckpoint(eng, o.restart_from, history_refs);
+    for (double ratio : res.energies.energy_ratio) {
+      res.summary.energy_ratio_min = std::min(res.summary.energy_ratio_min, ratio);
+      res.summary.energy_ratio_max = std::max(res.summary.energy_ratio_max, ratio);
+    }
     eng.t = sc.t;
     dt = sc.dt;
     eng.dt0 = sc.dt0;
@@ -1319,18 +1516,22 @@ RunResult Run(const Model& m, const RunOptions& o) {
     eng.e_rw = sc.e_rw;
     eng.e0 = sc.e0;
     eng.added_mass = sc.added_mass;
+    eng.e_ms = sc.e_ms;
     next_sample = sc.next_sample;
+    next_matsum = sc.next_matsum;
+    next_nodout = sc.next_nodout;
+    next_rwforc = sc.next_rwforc;
     next_state = sc.next_state;
     next_ckpt = sc.next_ckpt;
     eng.cycle = sc.cycle;
     restarted = true;
   } else {
     RigidVelocities(eng, 0.0);  // initial velocities of rigid parts made rigid (by momentum)
-    eng.e0 = KineticEnergy(eng, 0.0);
+    eng.e0 = KineticEnergy(Kinematics{&eng});
   }
   auto scalars = [&]() {
-    return Scalars{eng.t, dt, eng.dt0, eng.w_ext, eng.e_rw, eng.e0, eng.added_mass, next_sample, next_state,
-                   next_ckpt, eng.cycle, eng.nn, static_cast<std::uint64_t>(eng.nslots), eng.blocks.size()};
+    return Scalars{eng.t,       dt,          eng.dt0,     eng.w_ext,   eng.e_rw,   eng.e0,   eng.added_mass, eng.e_ms,
+                   next_sample, next_state,  next_ckpt,   next_matsum, next_nodout, next_rwforc, eng.cycle, eng.nn, static_cast<std::uint64_t>(eng.nslots), eng.blocks.size()};
   };
 
   const auto& hist_nodes = m.output.history_nodes;
@@ -1345,29 +1546,34 @@ RunResult Run(const Model& m, const RunOptions& o) {
                                                      &res.energies.energy_ratio, &res.energies.added_mass, &res.energies.dt})
       c->reserve(n);
     const std::size_t np = m.parts.size(), nh = hist_nodes.size(), nw = m.rigid_walls.size();
-    if (n * np < 50'000'000)
+    auto count = [&](double dth) {
+      const double k = t_end > 0.0 && dth < 1e299 ? t_end / dth + 3.0 : 16.0;
+      return static_cast<std::size_t>(std::min(k, 1e6));
+    };
+    const std::size_t n_ms = count(dt_matsum), n_no = count(dt_nodout), n_rw = count(dt_rwforc);
+    if (n_ms * np < 50'000'000)
       for (auto* c : {&res.parts.time, &res.parts.part, &res.parts.kinetic, &res.parts.internal, &res.parts.hourglass,
                       &res.parts.mass, &res.parts.px, &res.parts.py, &res.parts.pz, &res.parts.vx, &res.parts.vy,
                       &res.parts.vz, &res.parts.dx, &res.parts.dy, &res.parts.dz, &res.parts.ax, &res.parts.ay,
                       &res.parts.az})
-        c->reserve(n * np);
-    if (n * nh < 50'000'000)
+        c->reserve(n_ms * np);
+    if (n_no * nh < 50'000'000)
       for (auto* c : {&res.nodes.time, &res.nodes.node, &res.nodes.dx, &res.nodes.dy, &res.nodes.dz, &res.nodes.vx,
                       &res.nodes.vy, &res.nodes.vz, &res.nodes.ax, &res.nodes.ay, &res.nodes.az})
-        c->reserve(n * nh);
+        c->reserve(n_no * nh);
     for (auto* c : {&res.walls.time, &res.walls.wall, &res.walls.fx, &res.walls.fy, &res.walls.fz, &res.walls.normal,
                     &res.walls.displacement, &res.walls.velocity})
-      c->reserve(n * nw);
+      c->reserve(n_rw * nw);
   }
-  auto sample = [&](double half, double dt_now) {
-    const double ke = KineticEnergy(eng, half);
+  auto sample_energies = [&](const Kinematics& kin, double dt_now) {
+    const double ke = KineticEnergy(kin);
     double ie = 0.0, hg = 0.0;
     for (const Block& b : eng.blocks) {
       for (double e : b.e_int) ie += e;
       for (double e : b.e_hg) hg += e;
     }
     const double total = ke + ie + hg + eng.e_rw;
-    const double ref = eng.e0 + eng.w_ext;
+    const double ref = eng.e0 + eng.w_ext + eng.e_ms;
     const double ratio = std::abs(ref) > 0.0 ? total / ref : 1.0;
     EnergyHistory& E = res.energies;
     E.time.push_back(eng.t);
@@ -1382,6 +1588,10 @@ RunResult Run(const Model& m, const RunOptions& o) {
     E.dt.push_back(dt_now);
     res.summary.energy_ratio_min = std::min(res.summary.energy_ratio_min, ratio);
     res.summary.energy_ratio_max = std::max(res.summary.energy_ratio_max, ratio);
+    if (o.on_sample) o.on_sample(eng.t, eng.cycle);
+    return ratio;
+  };
+  auto sample_parts = [&](const Kinematics& kin) {
     // matsum: per part (work arrays allocated once, outside the loop)
     const std::size_t np = m.parts.size();
     for (auto* w : {&pk, &pi, &ph, &pm, &pp, &pd, &pa}) std::fill(w->begin(), w->end(), 0.0);
@@ -1396,15 +1606,12 @@ RunResult Run(const Model& m, const RunOptions& o) {
       const std::size_t up = static_cast<std::size_t>(p);
       const double mi = eng.mass[i];
       pm[up] += mi;
-      double s = 0.0;
       for (std::size_t k = 0; k < 3; ++k) {
-        const double v = eng.v[3 * i + k] + half * eng.a[3 * i + k];
-        s += v * v;
-        pp[3 * up + k] += mi * v;
+        pp[3 * up + k] += mi * kin.V(3 * i + k);
         pd[3 * up + k] += mi * (eng.x[3 * i + k] - eng.x0[3 * i + k]);
-        pa[3 * up + k] += mi * eng.a[3 * i + k];
+        pa[3 * up + k] += mi * kin.A(3 * i + k);
       }
-      pk[up] += 0.5 * mi * s;
+      pk[up] += NodeKinetic(kin, i);  // translational and rotational, as the global kinetic energy
     }
     PartHistory& P = res.parts;
     for (std::size_t p = 0; p < np; ++p) {
@@ -1428,6 +1635,8 @@ RunResult Run(const Model& m, const RunOptions& o) {
       P.ay.push_back(pa[3 * p + 1] * im);
       P.az.push_back(pa[3 * p + 2] * im);
     }
+  };
+  auto sample_nodes = [&](const Kinematics& kin) {
     NodeHistory& N = res.nodes;
     for (Index nd : hist_nodes) {
       const std::size_t i = static_cast<std::size_t>(nd);
@@ -1436,13 +1645,15 @@ RunResult Run(const Model& m, const RunOptions& o) {
       N.dx.push_back(eng.x[3 * i] - eng.x0[3 * i]);
       N.dy.push_back(eng.x[3 * i + 1] - eng.x0[3 * i + 1]);
       N.dz.push_back(eng.x[3 * i + 2] - eng.x0[3 * i + 2]);
-      N.vx.push_back(eng.v[3 * i] + half * eng.a[3 * i]);
-      N.vy.push_back(eng.v[3 * i + 1] + half * eng.a[3 * i + 1]);
-      N.vz.push_back(eng.v[3 * i + 2] + half * eng.a[3 * i + 2]);
-      N.ax.push_back(eng.a[3 * i]);
-      N.ay.push_back(eng.a[3 * i + 1]);
-      N.az.push_back(eng.a[3 * i + 2]);
+      N.vx.push_back(kin.V(3 * i));
+      N.vy.push_back(kin.V(3 * i + 1));
+      N.vz.push_back(kin.V(3 * i + 2));
+      N.ax.push_back(kin.A(3 * i));
+      N.ay.push_back(kin.A(3 * i + 1));
+      N.az.push_back(kin.A(3 * i + 2));
     }
+  };
+  auto sample_walls = [&]() {
     WallHistory& W = res.walls;
     for (std::size_t k = 0; k < eng.walls.size(); ++k) {
       const WallState& w = eng.walls[k];
@@ -1455,9 +1666,18 @@ RunResult Run(const Model& m, const RunOptions& o) {
       W.displacement.push_back(w.s);
       W.velocity.push_back(w.v);
     }
-    if (o.on_sample) o.on_sample(eng.t, eng.cycle);
-    return ratio;
   };
+  // every history at once, from the predictor (t = 0, a failed step)
+  auto sample_all = [&](double half, double dt_now) {
+    const Kinematics kin{&eng, nullptr, nullptr, nullptr, half, 0.0};
+    sample_parts(kin);
+    sample_nodes(kin);
+    sample_walls();
+    sample_energies(kin, dt_now);
+  };
+  // v_{n+½} of this step, saved when a history is due (allocated once)
+  std::vector<double> vh(3 * eng.nn), wh(3 * eng.nn), wall_vh(eng.walls.size());
+  std::vector<double> vr(eng.rigid_node.empty() ? 0 : 3 * eng.nn), wr(vr.size());
   auto write_state = [&]() {
     if (!files || !o.write_states) return;
     char name[64];
@@ -1468,8 +1688,11 @@ RunResult Run(const Model& m, const RunOptions& o) {
 
   if (term == Termination::kEndTime) {
     if (!restarted) {
-      sample(0.0, dt);
+      sample_all(0.0, dt);
       next_sample = dt_glstat;
+      next_matsum = dt_matsum;
+      next_nodout = dt_nodout;
+      next_rwforc = dt_rwforc;
       if (dt_states > 0.0) {
         write_state();
         next_state = dt_states;
@@ -1514,13 +1737,14 @@ RunResult Run(const Model& m, const RunOptions& o) {
       eng.t += dt;
       ++eng.cycle;
       pr = ElementPass(eng, dt);
+      if (ms_every_cycle && pr.error == 0) pr.dt_crit = ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit);
       ExternalForces(eng, eng.t);
       eng.w_ext += 0.5 * dt * ExternalPower(eng);
       Accelerations(eng);
       if (pr.error != 0) {
         term = pr.error == 1 ? Termination::kNegativeVolume : Termination::kNotFinite;
         message = fail_message(pr, eng.t);
-        sample(0.5 * dt, dt);
+        sample_all(0.5 * dt, dt);
         break;
       }
       double dt_new = ct.tssfac * pr.dt_crit;
@@ -1547,37 +1771,26 @@ RunResult Run(const Model& m, const RunOptions& o) {
         std::ostringstream os;
         os << "time step " << dt_new << " fell below DTMIN*dt0 = " << ct.dt_min_ratio * eng.dt0 << " at t = " << eng.t;
         message = os.str();
-        sample(0.5 * dt, dt);
+        sample_all(0.5 * dt, dt);
         break;
       }
       res.summary.dt_min = std::min(res.summary.dt_min, dt);
       res.summary.dt_max = std::max(res.summary.dt_max, dt);
-      if (eng.t >= next_sample - t_eps || (t_end > 0.0 && eng.t >= t_end - t_eps)) {
-        const double ratio = sample(0.5 * dt, dt);
-        while (next_sample <= eng.t + t_eps) next_sample += dt_glstat;
-        if (!std::isfinite(ratio)) {
-          term = Termination::kNotFinite;
-          message = "energy is not finite at t = " + std::to_string(eng.t);
-          break;
-        }
-        if (o.energy_ratio_tolerance > 0.0 && std::abs(ratio - 1.0) > o.energy_ratio_tolerance) {
-          term = Termination::kEnergyDrift;
-          std::ostringstream os;
-          os << "energy ratio " << ratio << " outside 1 +/- " << o.energy_ratio_tolerance << " at t = " << eng.t
-             << " (cycle " << eng.cycle << ")" << DriftCulprit(m, res.parts);
-          message = os.str();
-          break;
-        }
-        if (ct.end_energy_change > 0.0 && std::abs(ratio - 1.0) > ct.end_energy_change) {
-          term = Termination::kEnergyDrift;
-          message = "energy change beyond ENDENG at t = " + std::to_string(eng.t) + DriftCulprit(m, res.parts);
-          break;
-        }
-        if (ct.end_mass_change > 0.0 && res.summary.physical_mass > 0.0 &&
-            eng.added_mass / res.summary.physical_mass > ct.end_mass_change) {
-          term = Termination::kMassChange;
-          message = "added mass beyond ENDMAS at t = " + std::to_string(eng.t);
-          break;
+      // histories due at t_{n+1}: v_{n+½} is saved here, the samples are taken after the
+      // velocity update and the constraints (Kinematics)
+      const bool at_end = t_end > 0.0 && eng.t >= t_end - t_eps;
+      const bool due_glstat = at_end || eng.t >= next_sample - t_eps;
+      const bool due_matsum = at_end || eng.t >= next_matsum - t_eps;
+      const bool due_nodout = at_end || eng.t >= next_nodout - t_eps;
+      const bool due_rwforc = at_end || eng.t >= next_rwforc - t_eps;
+      const bool due = due_glstat || due_matsum || due_nodout || due_rwforc;
+      if (due) {
+        std::copy(eng.v.begin(), eng.v.end(), vh.begin());
+        std::copy(eng.w.begin(), eng.w.end(), wh.begin());
+        for (std::size_t k = 0; k < eng.walls.size(); ++k) wall_vh[k] = eng.walls[k].v;
+        for (std::size_t j = 0; j < vr.size(); ++j) {
+          vr[j] = eng.v[j] + 0.5 * dt * eng.a[j];
+          wr[j] = eng.w[j] + 0.5 * dt * eng.alpha[j];
         }
       }
       if (eng.t >= next_state - t_eps) {
@@ -1597,10 +1810,54 @@ RunResult Run(const Model& m, const RunOptions& o) {
       }
       RigidWalls(eng, dt_new, dta);
       RigidVelocities(eng, dta);
+      if (due) {
+        const Kinematics kin{&eng,     vh.data(), wh.data(), wall_vh.data(), 0.0, 1.0 / dta,
+                             vr.empty() ? nullptr : vr.data(), vr.empty() ? nullptr : wr.data()};
+        if (due_matsum) {
+          sample_parts(kin);
+          while (next_matsum <= eng.t + t_eps) next_matsum += dt_matsum;
+        }
+        if (due_nodout) {
+          sample_nodes(kin);
+          while (next_nodout <= eng.t + t_eps) next_nodout += dt_nodout;
+        }
+        if (due_rwforc) {
+          sample_walls();
+          while (next_rwforc <= eng.t + t_eps) next_rwforc += dt_rwforc;
+        }
+        if (due_glstat) {
+          const double ratio = sample_energies(kin, dt);
+          while (next_sample <= eng.t + t_eps) next_sample += dt_glstat;
+          if (!std::isfinite(ratio)) {
+            term = Termination::kNotFinite;
+            message = "energy is not finite at t = " + std::to_string(eng.t);
+            break;
+          }
+          if (o.energy_ratio_tolerance > 0.0 && std::abs(ratio - 1.0) > o.energy_ratio_tolerance) {
+            term = Termination::kEnergyDrift;
+            std::ostringstream os;
+            os << "energy ratio " << ratio << " outside 1 +/- " << o.energy_ratio_tolerance << " at t = " << eng.t
+               << " (cycle " << eng.cycle << ")" << DriftCulprit(m, res.parts);
+            message = os.str();
+            break;
+          }
+          if (ct.end_energy_change > 0.0 && std::abs(ratio - 1.0) > ct.end_energy_change) {
+            term = Termination::kEnergyDrift;
+            message = "energy change beyond ENDENG at t = " + std::to_string(eng.t) + DriftCulprit(m, res.parts);
+            break;
+          }
+          if (ct.end_mass_change > 0.0 && res.summary.physical_mass > 0.0 &&
+              eng.added_mass / res.summary.physical_mass > ct.end_mass_change) {
+            term = Termination::kMassChange;
+            message = "added mass beyond ENDMAS at t = " + std::to_string(eng.t);
+            break;
+          }
+        }
+      }
       dt = dt_new;
       if (!o.checkpoint_path.empty() && eng.t >= next_ckpt - t_eps) {
         while (next_ckpt <= eng.t + t_eps) next_ckpt += o.checkpoint_every_s;
-        WriteCheckpoint(eng, o.checkpoint_path, scalars());
+        WriteCheckpoint(eng, o.checkpoint_path, scalars(), history_refs);
       }
       if (progress && (eng.cycle & 63) == 0) {
         const auto now = Clock::now();
@@ -1621,7 +1878,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
     for (const auto& v : snap.pv) snapshot_bytes += v.capacity() * sizeof(PointState);
   }
   if (!o.checkpoint_path.empty() && term == Termination::kEndTime && o.checkpoint_every_s <= 0.0)
-    WriteCheckpoint(eng, o.checkpoint_path, scalars());
+    WriteCheckpoint(eng, o.checkpoint_path, scalars(), history_refs);
 
   // summary, final state, files
   RunSummary& S = res.summary;

@@ -63,6 +63,20 @@ TEST_CASE("Validate names the entity by its user id", "[fe][unit]") {
     m.materials[0].density = -1.0;
     CHECK_THAT(ErrorOf(m), Catch::Contains("*MAT 7 RO") && Catch::Contains("density must be positive"));
   }
+  SECTION("constraint on a rigid body's node") {
+    m.materials[0].type = MaterialType::kRigid;
+    m.parts[0].id = 12;
+    Spc spc;
+    spc.id = 5;
+    spc.nodes = {2};
+    spc.dof = {true, false, false, false, false, false};
+    m.spcs.push_back(spc);
+    CHECK_THAT(ErrorOf(m), Catch::Contains("*BOUNDARY_SPC 5") && Catch::Contains("node 3 of *PART 12") &&
+                               Catch::Contains("*MAT_RIGID CMO/CON1/CON2"));
+    m.spcs.clear();
+    m.nodes[4].tc = 7;
+    CHECK_THAT(ErrorOf(m), Catch::Contains("*NODE 5 TC/RC") && Catch::Contains("constraint on a node of a rigid part"));
+  }
   SECTION("duplicate node id") {
     m.nodes[3].id = m.nodes[2].id;
     CHECK_THAT(ErrorOf(m), Catch::Contains("*NODE 3") && Catch::Contains("duplicate id"));
@@ -192,6 +206,24 @@ TEST_CASE("material 3 Cowper-Symonds and kinematic hardening", "[fe][unit]") {
   // elastic unloading range in σ_xx − σ_yy = 3G Δε: must be ≈ 2σ₀ (kinematic), not σ₀ + peak
   CHECK(3.0 * G * 1e-5 * elastic_steps == Approx(2.0 * 250e6).epsilon(0.02));
   CHECK(peak > 250e6);
+  // the same in a beam fibre (uniaxial σ): after loading past yield and reversing, the elastic
+  // range is 2σ₀ (β = 0) and the back stress carries the hardening, σ_peak − σ₀ = H ε̄ᵖ
+  mat.tangent = 20e9;  // enough hardening to tell kinematic (range 2σ₀) from isotropic (2σ_peak)
+  p = MakeMatParams(m, mat, nullptr);
+  PointState fb;
+  double fback[6] = {0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 50; ++i) UpdateStressBeam(p, fb, fback, 1e-4, 0.0, 0.0, 5.0 / 6.0, dt);
+  const double fpeak = fb.s[0], fep = fb.eps_p;
+  CHECK(fpeak - 250e6 == Approx(p.Ep * fep).epsilon(1e-6));
+  CHECK(fback[0] == Approx(p.Ep * fep).epsilon(1e-6));
+  int fsteps = 0;
+  while (fb.eps_p == fep && fsteps < 1000) {
+    UpdateStressBeam(p, fb, fback, -1e-5, 0.0, 0.0, 5.0 / 6.0, dt);
+    ++fsteps;
+  }
+  CHECK(200e9 * 1e-5 * fsteps == Approx(2.0 * 250e6).epsilon(0.01));
+  // without the back stress (isotropic, as before) the range would be 2σ_peak (650 MPa here)
+  CHECK(2.0 * fpeak > 1.25 * 2.0 * 250e6);
 }
 
 TEST_CASE("hex patch test: a linear velocity field gives uniform stress and no interior force",
@@ -317,6 +349,17 @@ TEST_CASE("results are identical for 1 and 2 threads and after checkpoint/restar
   for (std::size_t i = 0; i < r1.final_state.displacement.size(); ++i)
     for (std::size_t k = 0; k < 3; ++k) REQUIRE(r1.final_state.displacement[i][k] == rb.final_state.displacement[i][k]);
   CHECK(rb.energies.total.back() == r1.energies.total.back());
+  // the histories travel with the checkpoint: the restarted run's are the whole run's
+  REQUIRE(rb.energies.size() == r1.energies.size());
+  for (std::size_t i = 0; i < r1.energies.size(); ++i) {
+    REQUIRE(rb.energies.time[i] == r1.energies.time[i]);
+    REQUIRE(rb.energies.total[i] == r1.energies.total[i]);
+  }
+  REQUIRE(rb.parts.size() == r1.parts.size());
+  REQUIRE(rb.walls.size() == r1.walls.size());
+  for (std::size_t i = 0; i < r1.walls.size(); ++i) REQUIRE(rb.walls.fx[i] == r1.walls.fx[i]);
+  CHECK(rb.summary.energy_ratio_max == r1.summary.energy_ratio_max);
+  CHECK_FALSE(std::filesystem::exists(ck + ".tmp"));
   std::filesystem::remove(ck);
 }
 
@@ -327,11 +370,60 @@ TEST_CASE("mass scaling reaches the target step and reports the added mass", "[f
   const RunResult r0 = Run(m, o);
   const double dt0 = r0.summary.dt_initial;
   m.controls.dt2ms = -2.0 * dt0 / m.controls.tssfac;  // target step = 2 × the natural one
+  m.controls.ms1st = true;                             // MS1ST = 1: only at the first step
   const RunResult r = Run(m, o);
   CHECK(r.summary.dt_initial == Approx(2.0 * dt0).epsilon(1e-6));
   // dt ∝ 1/√ρ: doubling the step needs 4 × the mass: added = 3 × the physical mass
   CHECK(r.summary.added_mass == Approx(3.0 * r.summary.physical_mass).epsilon(1e-6));
   CHECK(r0.summary.added_mass == 0.0);
+}
+
+TEST_CASE("mass scaling reaches beams too", "[fe][unit]") {
+  // 10 box beams of 0.1 m (Δt = ℓ/√(E/ρ)): doubling the step needs 4 × the mass; the rotational
+  // inertia is scaled with it, so rotations do not take over the step.
+  Model m;
+  const Index mat = mesh::AddMaterial(m, mesh::Elastic(7850.0, 200e9, 0.3));
+  const Index part = mesh::AddPart(m, mesh::AddSection(m, mesh::BoxBeamSection(0.06, 0.005, 3)), mat);
+  mesh::AddBeamLine(m, part, 10, 1.0);
+  m.controls.end_time = 1e-4;
+  RunOptions o;
+  o.max_cycles = 3;
+  const double dt0 = Run(m, o).summary.dt_initial;
+  m.controls.dt2ms = -2.0 * dt0 / m.controls.tssfac;
+  const RunResult r = Run(m, o);
+  CHECK(r.summary.dt_initial == Approx(2.0 * dt0).epsilon(1e-6));
+  CHECK(r.summary.added_mass == Approx(3.0 * r.summary.physical_mass).epsilon(1e-6));
+}
+
+TEST_CASE("mass scaling every cycle (MS1ST = 0) holds the target step as elements crush", "[fe][unit]") {
+  // The plastic block at 50 m/s into the wall: its crushed elements' limits fall during the run.
+  // With DT2MS < 0 and MS1ST = 0 (LS-DYNA's default) the engine adds mass to each element whose
+  // TSSFAC·Δt_e falls below TSSFAC·|DT2MS| after every pass, so the step never drops below it;
+  // with MS1ST = 1 it does (to 0.953 Δt₀ here). Hexes: the bulk-viscosity part of their limit,
+  // Q₁ℓ|ε̇_kk|, does not scale with mass; the factor accounts for it, so the step is held at the
+  // target exactly. The added mass grows during the run (checked on the glstat column),
+  // and the kinetic energy the added mass carries in (½Δm v²) is counted as input: the energy
+  // ratio stays within 1 %.
+  Model m = ImpactBlock();
+  RunOptions o;
+  o.max_cycles = 5;
+  const double dt0 = Run(m, o).summary.dt_initial;
+  m.controls.dt2ms = -1.05 * dt0 / m.controls.tssfac;  // just above the natural step
+  m.controls.ms1st = false;
+  m.controls.end_time = 3e-4;  // deep into the crush
+  const RunResult r = Run(m);
+  REQUIRE(r.summary.normal());
+  CHECK(r.summary.dt_min >= 1.05 * dt0 * (1.0 - 1e-9));
+  const auto& am = r.energies.added_mass;
+  CHECK(am.back() > 1.5 * am.front());  // mass was added after the start
+  for (std::size_t i = 1; i < am.size(); ++i) CHECK(am[i] >= am[i - 1]);
+  CHECK(r.summary.energy_ratio_min > 0.99);
+  CHECK(r.summary.energy_ratio_max < 1.01);
+  m.controls.ms1st = true;
+  const RunResult r1 = Run(m);
+  REQUIRE(r1.summary.normal());
+  CHECK(r1.summary.dt_min < 1.05 * dt0 * (1.0 - 1e-3));
+  CHECK(r1.energies.added_mass.back() == r1.energies.added_mass.front());
 }
 
 TEST_CASE("output files: glstat, matsum, nodout, rwforc columns and a PVD of VTU states", "[fe][unit]") {
@@ -364,6 +456,37 @@ TEST_CASE("output files: glstat, matsum, nodout, rwforc columns and a PVD of VTU
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("each history is sampled at its own *DATABASE interval", "[fe][unit]") {
+  // *DATABASE_GLSTAT / MATSUM / NODOUT / RWFORC DT: each history has its own interval; one not
+  // given follows glstat's. Samples are at the first step end at or after each multiple of DT
+  // (and at t = 0 and the end), so a history holds ⌊t_end/DT⌋ + 2 samples at most.
+  Model m = ImpactBlock();
+  m.output.history_nodes = {0};
+  const double t_end = m.controls.end_time;
+  m.output.glstat_dt = t_end / 20.0;
+  m.output.matsum_dt = t_end / 5.0;
+  m.output.nodout_dt = t_end / 40.0;
+  m.output.rwforc_dt = 0.0;  // follows glstat
+  const RunResult r = Run(m);
+  REQUIRE(r.summary.normal());
+  auto check = [&](const std::vector<double>& t, double dt, std::size_t per_sample, const char* what) {
+    INFO(what);
+    REQUIRE(t.size() % per_sample == 0);
+    const std::size_t n = t.size() / per_sample;
+    CHECK(n >= static_cast<std::size_t>(std::floor(t_end / dt + 1e-9)) + 1);
+    CHECK(n <= static_cast<std::size_t>(std::floor(t_end / dt + 1e-9)) + 2);
+    CHECK(t.front() == 0.0);
+    CHECK(t.back() == Approx(r.summary.end_time));
+    // no two samples in one interval: consecutive sample times at least one DT apart, except
+    // the last (the end of the run)
+    for (std::size_t i = per_sample; i + per_sample < t.size(); i += per_sample) CHECK(t[i] - t[i - per_sample] > 0.5 * dt);
+  };
+  check(r.energies.time, m.output.glstat_dt, 1, "glstat");
+  check(r.parts.time, m.output.matsum_dt, m.parts.size(), "matsum");
+  check(r.nodes.time, m.output.nodout_dt, 1, "nodout");
+  check(r.walls.time, m.output.glstat_dt, m.rigid_walls.size(), "rwforc");
+}
+
 namespace {
 /// A 0.2 m elastic steel bar (20 × 2 × 2 hexes) at 2000 m/s into a fixed wall at x = 0: violent
 /// enough that the step limit drops within a step (step rejection, energy-drift stops).
@@ -374,10 +497,7 @@ Model FastBarOnWall() {
   const Index part = mesh::AddPart(m, sec, mat);
   mesh::AddHexBrick(m, part, 20, 2, 2, 0.2, 0.02, 0.02);
   mesh::MoveAllNodes(m, {-2000.0, 0.0, 0.0});
-  RigidWall w;
-  w.id = 1;
-  w.normal = {1, 0, 0};
-  m.rigid_walls.push_back(w);
+  mesh::AddFixedWall(m, {1.0, 0.0, 0.0});
   m.controls.end_time = 2e-5;
   return m;
 }
