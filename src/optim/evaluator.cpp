@@ -33,9 +33,26 @@ impact::ImpactCase RigidCase(const CaseValues& values, bool history) {
   return c;
 }
 
-/// μ_d charged with the car's kinetic energy left at the guard's limit (see the header).
-double ChargedIntrusion(double mu_d, bool limit, double ke_final, double ke_initial) {
-  return mu_d + (limit && ke_initial > 0.0 ? ke_final / ke_initial : 0.0);
+/// What every model's summary provides for Performance.
+struct Measures {
+  const std::string& end_reason;
+  double mu_d, mu_a, mu_e;
+  double ke_final_j, ke_initial_j;  ///< the car's kinetic energy at the end and at the start
+  double contact_end_s, end_time_s; ///< end of the first contact (0: none) and of the run
+};
+
+/// The performance, μ_d charged with the car's kinetic energy left at the guard's limit (see the
+/// header), and the quantities with reached_limit added.
+Performance FromMeasures(const Measures& m, std::vector<std::pair<std::string, double>> items) {
+  Performance p;
+  p.reached_limit = m.end_reason == "limit";
+  p.mu_d = m.mu_d + (p.reached_limit && m.ke_initial_j > 0.0 ? m.ke_final_j / m.ke_initial_j : 0.0);
+  p.mu_a = m.mu_a;
+  p.mu_e = m.mu_e;
+  p.contact_end_s = m.contact_end_s > 0.0 ? m.contact_end_s : m.end_time_s;
+  p.quantities = std::move(items);
+  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  return p;
 }
 
 }  // namespace
@@ -93,15 +110,9 @@ double TraceOutputStep(const std::vector<double>& times, double fallback) {
 
 Performance RigidPerformance(const impact::ObliqueResult& r) {
   const auto& s = r.summary.base;
-  Performance p;
-  p.reached_limit = s.end_reason == "limit";
-  p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_car_final_j, s.ke_initial_j);
-  p.mu_a = s.mu_a;
-  p.mu_e = s.mu_e;
-  p.contact_end_s = s.first_separation_time_s > 0.0 ? s.first_separation_time_s : s.end_time_s;
-  p.quantities = r.summary.Items();
-  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
-  return p;
+  return FromMeasures({s.end_reason, s.mu_d, s.mu_a, s.mu_e, s.ke_car_final_j, s.ke_initial_j,
+                       s.first_separation_time_s, s.end_time_s},
+                      r.summary.Items());
 }
 
 }  // namespace
@@ -140,17 +151,12 @@ namespace {
 
 Performance LumpedPerformance(const lumped::LumpedResult& r) {
   const auto& s = r.summary;
-  Performance p;
-  p.reached_limit = s.end_reason == "limit";
-  p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_final_j, s.ke_initial_j);
-  p.mu_a = s.mu_a;
-  p.mu_e = s.mu_e;
-  p.contact_end_s = s.event_duration_s > 0.0 ? s.event_duration_s : s.end_time_s;
-  p.quantities = s.Items();
-  for (const auto& [k, v] : s.plastic_energy_frac) p.quantities.emplace_back("plastic_energy_frac." + k, v);
-  for (const auto& [k, v] : s.plastic_energy_j) p.quantities.emplace_back("plastic_energy_j." + k, v);
-  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
-  return p;
+  auto items = s.Items();
+  for (const auto& [k, v] : s.plastic_energy_frac) items.emplace_back("plastic_energy_frac." + k, v);
+  for (const auto& [k, v] : s.plastic_energy_j) items.emplace_back("plastic_energy_j." + k, v);
+  return FromMeasures({s.end_reason, s.mu_d, s.mu_a, s.mu_e, s.ke_final_j, s.ke_initial_j, s.event_duration_s,
+                       s.end_time_s},
+                      std::move(items));
 }
 
 }  // namespace
