@@ -42,32 +42,44 @@ double SpeedAfterImpact(const CaseValues& v) {
 TEST_CASE("Table 3.3, all three sets from scratch by the default solver: feasible, no worse than printed",
           "[optim][validation]") {
   // The command `underride optimize --preset thesis-arbitrary --constraints Q1,Q2` (default
-  // solver, default options) for each of the thesis's constraint sets (MODEL.md §5).
+  // solver, default options) for each of the thesis's constraint sets (MODEL.md §5), from the
+  // 'arbitrary' guard and from Table 3.3's printed design (`--start printed`; v_e and anything
+  // else not printed from the case).
   const CaseValues base = impact::LoadCaseValues("thesis-arbitrary");
   const RigidImpactEvaluator model;
   const double v1 = SpeedAfterImpact(base);
   for (int set : {1, 2, 3}) {
-    const DesignResult r = OptimizeDesign(ThesisProblem(set), base, model, DefaultSolverName());
+    std::vector<double> printed_x;
+    for (const auto& v : DefaultDesignVariables()) {
+      double val = base.Number(v.key);
+      for (const auto& [k, pv] : GetThesisConstraintSet(set).printed_design)
+        if (k == v.key) val = pv;
+      printed_x.push_back(val);
+    }
     const DesignPoint printed = EvaluatePrinted(set, base, model);
-    INFO("set " << set << ": " << r.solver.backend_status << ", U = " << r.optimum.objective << " (mu_d "
-                << r.optimum.mu_d << ", mu_a " << r.optimum.mu_a << "), printed U = " << printed.objective);
-    // Feasible against q itself (max violation <= 1e-6 of the limits).
-    CHECK(r.optimum.feasible);
-    CHECK(r.optimum.mu_d <= GetThesisConstraintSet(set).limits.intrusion * (1 + 1e-6));
-    CHECK(r.optimum.mu_a <= GetThesisConstraintSet(set).limits.acceleration * (1 + 1e-6));
-    CHECK(r.optimum.objective <= printed.objective);
-    CHECK(r.optimum.objective < r.start.objective);
     // The printed optima violate mu_a <= q2 in the energy-consistent model (MODEL.md §2-3:
     // virtual-work damper moment, stop in parallel, no gap): that is why they are not reproduced.
     CHECK_FALSE(printed.feasible);
-    // Work-energy bound: stopping from v1 within x_max needs a_max >= v1^2 / (2 x_max); an
-    // optimum hugging its constraints must come close to it (within 3 %: the pulse cannot be
-    // perfectly flat because of the impact step, the linkage geometry and the spring).
-    const auto& s = r.optimum.scenarios.front().performance;
-    const double x = s.Quantity("intrusion_max_m");
-    const double a = s.Quantity("accel_peak_ms2");
-    CHECK(a >= v1 * v1 / (2.0 * x));
-    CHECK(a <= 1.03 * v1 * v1 / (2.0 * x));
+    for (const auto& x0 : {std::vector<double>{}, printed_x}) {
+      const DesignResult r = OptimizeDesign(ThesisProblem(set), base, model, DefaultSolverName(), {}, x0);
+      INFO("set " << set << (x0.empty() ? "" : " from the printed design") << ": " << r.solver.backend_status
+                  << ", U = " << r.optimum.objective << " (mu_d " << r.optimum.mu_d << ", mu_a " << r.optimum.mu_a
+                  << "), printed U = " << printed.objective);
+      // Feasible against q itself (max violation <= 1e-6 of the limits).
+      CHECK(r.optimum.feasible);
+      CHECK(r.optimum.mu_d <= GetThesisConstraintSet(set).limits.intrusion * (1 + 1e-6));
+      CHECK(r.optimum.mu_a <= GetThesisConstraintSet(set).limits.acceleration * (1 + 1e-6));
+      CHECK(r.optimum.objective <= printed.objective);
+      CHECK(r.optimum.objective < r.start.objective);
+      // Work-energy bound: stopping from v1 within x_max needs a_max >= v1^2 / (2 x_max); an
+      // optimum hugging its constraints must come close to it (within 3 %: the pulse cannot be
+      // perfectly flat because of the impact step, the linkage geometry and the spring).
+      const auto& s = r.optimum.scenarios.front().performance;
+      const double x = s.Quantity("intrusion_max_m");
+      const double a = s.Quantity("accel_peak_ms2");
+      CHECK(a >= v1 * v1 / (2.0 * x));
+      CHECK(a <= 1.03 * v1 * v1 / (2.0 * x));
+    }
   }
 }
 
