@@ -123,7 +123,7 @@ void Bind_optim(pyb::module_& m) {
       [](const pyb::object& case_obj, double q1, double q2, const std::string& solver,
          const pyb::object& weights, const pyb::object& variables, const pyb::object& scenarios,
          const std::string& aggregate, const pyb::object& overrides, const pyb::object& start,
-         int max_iterations, int starts) {
+         int max_iterations, int starts, int restarts, int pulse_samples) {
         const optim::ModelCase mc = OptimCase(case_obj, overrides);
         const CaseValues& base = mc.values;
         const optim::Evaluator& model = *mc.model;
@@ -148,6 +148,8 @@ void Bind_optim(pyb::module_& m) {
         optim::SolverOptions o;
         o.max_iterations = max_iterations;
         o.starts = starts;
+        o.restarts = restarts;
+        p.pulse_samples = pulse_samples;
         optim::DesignResult r;
         {
           pyb::gil_scoped_release release;
@@ -159,7 +161,8 @@ void Bind_optim(pyb::module_& m) {
       pyb::arg("weights") = pyb::none(), pyb::arg("variables") = pyb::none(),
       pyb::arg("scenarios") = pyb::none(), pyb::arg("aggregate") = "expected",
       pyb::arg("overrides") = pyb::none(), pyb::arg("start") = pyb::none(),
-      pyb::arg("max_iterations") = 200, pyb::arg("starts") = 8);
+      pyb::arg("max_iterations") = 200, pyb::arg("starts") = 8, pyb::arg("restarts") = 2,
+      pyb::arg("pulse_samples") = 120);
 
   m.def(
       "evaluate_design",

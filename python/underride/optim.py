@@ -32,12 +32,14 @@ def optimize(case: Any, constraints: tuple[float, float], solver: str = "ipopt",
              weights: Sequence[float] | None = None, variables: Variables | None = None,
              scenarios: Any = None, aggregate: str = "expected", overrides: Any = None,
              start: Sequence[float] | None = None, max_iterations: int = 200,
-             starts: int = 8) -> dict:
+             starts: int = 8, restarts: int = 2, pulse_samples: int = 120) -> dict:
     """Minimises a1 mu_d + a2 mu_a + a3/mu_e subject to mu_d <= q1, mu_a <= q2 (eq 2.41).
 
     ``scenarios`` is a scenario TOML path or a list of dicts
     (``[{"name": "s30", "weight": 1, "impact.speed_kmh": 30}, ...]``); ``aggregate`` is
-    "expected" or "worst_case". Returns the same fields as ``underride optimize --json``.
+    "expected" or "worst_case"; ``restarts`` and ``pulse_samples`` as ``--restarts`` and
+    ``--pulse-samples`` (docs/optimisation.md). Returns the same fields as
+    ``underride optimize --json``.
     """
     q1, q2 = constraints
     return dict(_core.optimize_design(case, float(q1), float(q2), solver,
@@ -45,7 +47,8 @@ def optimize(case: Any, constraints: tuple[float, float], solver: str = "ipopt",
                                       None if variables is None else list(variables),
                                       scenarios, aggregate, overrides,
                                       None if start is None else list(start),
-                                      int(max_iterations), int(starts)))
+                                      int(max_iterations), int(starts), int(restarts),
+                                      int(pulse_samples)))
 
 
 def evaluate(case: Any, design: Mapping[str, float], constraints: tuple[float, float] = (0.1, 1.0),

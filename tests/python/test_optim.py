@@ -174,3 +174,18 @@ def test_oblique_scenarios_equal_underride_impact(cli, tmp_path):
         r = json.loads(q.stdout)
         for k in ("mu_d", "mu_a", "mu_e", "yaw_max_deg", "intrusion_max_m"):
             assert s[k] == pytest.approx(r[k], rel=1e-5, abs=1e-9), (angle, k)
+
+
+def test_python_pulse_and_restart_options_mirror_cli(cli):
+    # --pulse-samples 0 (mu_a by its maximum only) and --restarts 0, the same from Python.
+    variables = [("damper.damping_ratio", 0.1, 2.0), ("spring.k11", 1e5, 1e7)]
+    r = uo.optimize("thesis-arbitrary", constraints=(0.15, 0.75), solver="nlopt_slsqp", variables=variables,
+                    pulse_samples=0, restarts=0)
+    p = cli("optimize", "--preset", "thesis-arbitrary", "--constraints", "0.15,0.75", "--solver", "nlopt_slsqp",
+            *TWO_VARS, "--pulse-samples", "0", "--restarts", "0", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert r["objective"] == pytest.approx(d["objective"], rel=1e-9)
+    assert r["design"] == pytest.approx(d["design"], rel=1e-9)
+    with pytest.raises(Exception, match="pulse samples"):
+        uo.optimize("thesis-arbitrary", constraints=(0.15, 0.75), variables=variables, pulse_samples=-1)
