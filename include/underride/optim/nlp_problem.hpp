@@ -4,21 +4,24 @@
 ///   minimise f(u)  subject to  g_j(u) ≤ 0,  lower ≤ u ≤ upper,
 /// with dense gradients. FiniteDifferenceNlp supplies the gradients from function values.
 ///
-/// Finite differences and the event structure: the direct-impact outputs are computed with every
+/// Finite differences and the event structure: the impact outputs are computed with every
 /// discontinuity (separation, re-impact, damper knees, stop engagement, the 45° limit) located as
-/// a CVODE root, so between changes of the event *sequence* they are smooth in the parameters and
-/// carry only the integration error (rtol 1e-9 → relative noise ~1e-9). Central differences with
-/// a step of h = 1e-4 of each variable's range give truncation O(h²) ≈ 1e-8 and noise
-/// O(1e-9/h) ≈ 1e-5 — small against the optimiser's tolerance, and the step is far larger than the
-/// root-location tolerance, so a difference never resolves the integrator's internal stepping.
-/// Where a step would cross a bound the difference is one-sided (inside the box: the model is
-/// never run outside the declared bounds). Across a change of event sequence (a re-impact that
-/// appears, the peak acceleration moving from the first impact to a stop engagement) the
-/// functions have kinks; a central difference then returns the mean of the one-sided slopes, a
-/// valid element of the generalised gradient. CVODES forward sensitivities are not used: they
-/// would need the sensitivity jump conditions at every event (the plastic-impact reset, the root
-/// times' own parameter dependence) and the max over time in μ_a, which the adapter does not
-/// provide; differences are exact enough at ~2n model runs per gradient (n ≤ 10, ~1 ms a run).
+/// a CVODE root, so between changes of the event *sequence* they are smooth in the parameters.
+/// A step of h = 1e-4 of each variable's range is far larger than the root-location tolerance, so
+/// a difference never resolves the integrator's internal stepping. Measured at the set-1 optimum
+/// (docs/optimisation.md), the gradient error floor is ~5e-4 relative for central and forward
+/// differences alike and does not move with rtol (1e-7 … 1e-9): it comes from the event structure
+/// (one-sided differences at bounds, kinks where an event crosses a sample time), so the design
+/// problem uses forward differences (DesignProblem::gradient; n runs per gradient); the default
+/// here stays central (2n). Where a step would cross a bound the difference is one-sided (inside
+/// the box: the model is never run outside the declared bounds). Across a change of event
+/// sequence the functions have kinks; a central difference then returns the mean of the one-sided
+/// slopes, a valid element of the generalised gradient. A maximum over time (μ_a) is kinked
+/// wherever two peaks are equal — the design NLP therefore constrains samples of the pulse
+/// instead (design_optimizer.hpp). CVODES forward sensitivities are not used: they would need the
+/// sensitivity jump conditions at every event (the plastic-impact reset, the root times' own
+/// parameter dependence), which the adapter does not provide; differences are accurate enough at
+/// n + 1 model runs per gradient (n ≤ 10, 1-2 ms a run).
 #include <string>
 #include <vector>
 
