@@ -33,9 +33,26 @@ impact::ImpactCase RigidCase(const CaseValues& values, bool history) {
   return c;
 }
 
-/// μ_d charged with the car's kinetic energy left at the guard's limit (see the header).
-double ChargedIntrusion(double mu_d, bool limit, double ke_final, double ke_initial) {
-  return mu_d + (limit && ke_initial > 0.0 ? ke_final / ke_initial : 0.0);
+/// What every model's summary provides for Performance.
+struct Measures {
+  const std::string& end_reason;
+  double mu_d, mu_a, mu_e;
+  double ke_final_j, ke_initial_j;  ///< the car's kinetic energy at the end and at the start
+  double contact_end_s, end_time_s; ///< end of the first contact (0: none) and of the run
+};
+
+/// The performance, μ_d charged with the car's kinetic energy left at the guard's limit (see the
+/// header), and the quantities with reached_limit added.
+Performance FromMeasures(const Measures& m, std::vector<std::pair<std::string, double>> items) {
+  Performance p;
+  p.reached_limit = m.end_reason == "limit";
+  p.mu_d = m.mu_d + (p.reached_limit && m.ke_initial_j > 0.0 ? m.ke_final_j / m.ke_initial_j : 0.0);
+  p.mu_a = m.mu_a;
+  p.mu_e = m.mu_e;
+  p.contact_end_s = m.contact_end_s > 0.0 ? m.contact_end_s : m.end_time_s;
+  p.quantities = std::move(items);
+  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  return p;
 }
 
 }  // namespace
@@ -47,6 +64,10 @@ double Performance::Quantity(const std::string& name) const {
   for (const auto& [k, v] : quantities) names.push_back(k);
   throw InputError(InputError::Detail{{}, name, "unknown model quantity", "'" + name + "'",
                                       "one of: " + JoinNames(names), ""});
+}
+
+Performance Evaluator::EvaluateWithTrace(const CaseValues& values, const std::vector<double>&) const {
+  return Evaluate(values);
 }
 
 std::vector<double> Evaluator::EvaluateHistory(const CaseValues&, const std::string& column,
@@ -79,16 +100,35 @@ std::vector<double> SampleHistory(const std::vector<double>& t, const std::vecto
 
 const Schema& RigidImpactEvaluator::schema() const { return impact::ImpactSchema(); }
 
-Performance RigidImpactEvaluator::Evaluate(const CaseValues& values) const {
-  const impact::ObliqueResult r = impact::SimulateImpact(RigidCase(values, false));
+namespace {
+
+/// History sample spacing for a trace: the spacing of the requested times (finer output would
+/// only cost time; the peak itself is refined inside every step either way).
+double TraceOutputStep(const std::vector<double>& times, double fallback) {
+  return times.size() >= 2 && times[1] > times[0] ? times[1] - times[0] : fallback;
+}
+
+Performance RigidPerformance(const impact::ObliqueResult& r) {
   const auto& s = r.summary.base;
-  Performance p;
-  p.reached_limit = s.end_reason == "limit";
-  p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_car_final_j, s.ke_initial_j);
-  p.mu_a = s.mu_a;
-  p.mu_e = s.mu_e;
-  p.quantities = r.summary.Items();
-  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  return FromMeasures({s.end_reason, s.mu_d, s.mu_a, s.mu_e, s.ke_car_final_j, s.ke_initial_j,
+                       s.first_separation_time_s, s.end_time_s},
+                      r.summary.Items());
+}
+
+}  // namespace
+
+Performance RigidImpactEvaluator::Evaluate(const CaseValues& values) const {
+  return RigidPerformance(impact::SimulateImpact(RigidCase(values, false)));
+}
+
+Performance RigidImpactEvaluator::EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const {
+  impact::ImpactCase c = RigidCase(values, true);
+  c.solver.output_step = TraceOutputStep(times, c.solver.output_step);
+  const impact::ObliqueResult r = impact::SimulateImpact(c);
+  Performance p = RigidPerformance(r);
+  p.mu_a_trace = SampleHistory(r.history.t, r.history.contact_force, times);
+  const double scale = 1.0 / (c.car.mass * c.solver.accel_limit_g * 9.81);
+  for (double& v : p.mu_a_trace) v *= scale;
   return p;
 }
 
@@ -107,20 +147,37 @@ LumpedImpactEvaluator::LumpedImpactEvaluator(std::unique_ptr<Schema> schema) : s
   UNDERRIDE_CHECK(schema_ != nullptr, "lumped evaluator without a schema");
 }
 
+namespace {
+
+Performance LumpedPerformance(const lumped::LumpedResult& r) {
+  const auto& s = r.summary;
+  auto items = s.Items();
+  for (const auto& [k, v] : s.plastic_energy_frac) items.emplace_back("plastic_energy_frac." + k, v);
+  for (const auto& [k, v] : s.plastic_energy_j) items.emplace_back("plastic_energy_j." + k, v);
+  return FromMeasures({s.end_reason, s.mu_d, s.mu_a, s.mu_e, s.ke_final_j, s.ke_initial_j, s.event_duration_s,
+                       s.end_time_s},
+                      std::move(items));
+}
+
+}  // namespace
+
 Performance LumpedImpactEvaluator::Evaluate(const CaseValues& values) const {
   lumped::LumpedCase c = lumped::BuildLumpedCase(values);
   c.solver.record_history = false;  // the summary does not depend on it (peaks at every step)
+  return LumpedPerformance(lumped::SimulateLumpedImpact(c));
+}
+
+Performance LumpedImpactEvaluator::EvaluateWithTrace(const CaseValues& values, const std::vector<double>& times) const {
+  lumped::LumpedCase c = lumped::BuildLumpedCase(values);
+  c.solver.record_history = true;
+  // The output step is kept: LumpedSummary's peaks are sampled at the outputs and step ends, so
+  // changing it would change μ_a itself.
   const lumped::LumpedResult r = lumped::SimulateLumpedImpact(c);
-  const auto& s = r.summary;
-  Performance p;
-  p.reached_limit = s.end_reason == "limit";
-  p.mu_d = ChargedIntrusion(s.mu_d, p.reached_limit, s.ke_final_j, s.ke_initial_j);
-  p.mu_a = s.mu_a;
-  p.mu_e = s.mu_e;
-  p.quantities = s.Items();
-  for (const auto& [k, v] : s.plastic_energy_frac) p.quantities.emplace_back("plastic_energy_frac." + k, v);
-  for (const auto& [k, v] : s.plastic_energy_j) p.quantities.emplace_back("plastic_energy_j." + k, v);
-  p.quantities.emplace_back("reached_limit", p.reached_limit ? 1.0 : 0.0);
+  Performance p = LumpedPerformance(r);
+  const std::string body = "a_" + c.car.masses[static_cast<std::size_t>(c.car.body)].name;
+  p.mu_a_trace = SampleHistory(r.history.Column("t"), r.history.Column(body), times);
+  const double scale = -1.0 / (c.solver.accel_limit_g * 9.81);
+  for (double& v : p.mu_a_trace) v *= scale;
   return p;
 }
 
