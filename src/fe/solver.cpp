@@ -944,8 +944,6 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
       err = 1;
       const std::size_t ue = static_cast<std::size_t>(bad);
       ElemStatus st;
-      std::vector<PointState> save(b.pts.begin() + static_cast<std::ptrdiff_t>(ue * static_cast<std::size_t>(b.npts)),
-                                   b.pts.begin() + static_cast<std::ptrdiff_t>((ue + 1) * static_cast<std::size_t>(b.npts)));
       switch (b.kind) {
         case BlockKind::kHex: st = HexUpdate(eng, b, ue, 0.0, q1, q2); break;
         case BlockKind::kShell: st = ShellUpdate(eng, b, ue, 0.0); break;
