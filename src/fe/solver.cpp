@@ -861,17 +861,15 @@ class ElementCarry {
     ns_ = 6 * static_cast<std::size_t>(b.nodes_per_elem);
     sc_ = eng.slot.data();
     sp_ = eng.slot_prev.data();
-    auto add = [&](std::vector<double>& cur, std::vector<double>& prev) {
-      if (cur.empty() || ne == 0) return;
-      arrays_[static_cast<std::size_t>(n_++)] = {cur.data(), prev.data(), cur.size() / ne};
-    };
-    add(b.back, b.back_prev);
-    add(b.hgq, b.hgq_prev);
-    add(b.thick, b.thick_prev);
-    add(b.e_int, b.e_int_prev);
-    add(b.e_hg, b.e_hg_prev);
-    add(b.aux, b.aux_prev);
-    add(b.e2, b.e2_prev);
+    // every undoable array but the points (copied above), from the one list in VisitUndoable
+    VisitUndoable(b, [&](auto& cur, auto& prev) {
+      using T = typename std::decay_t<decltype(cur)>::value_type;
+      if constexpr (std::is_same_v<T, double>) {
+        if (cur.empty() || ne == 0) return;
+        UNDERRIDE_CHECK(static_cast<std::size_t>(n_) < arrays_.size(), "ElementCarry: more undoable arrays than slots");
+        arrays_[static_cast<std::size_t>(n_++)] = {cur.data(), prev.data(), cur.size() / ne};
+      }
+    });
   }
   /// Elements [e0, e1) (a block's slots are consecutive: slot0[e] = slot0[0] + e·nodes).
   void operator()(std::size_t e0, std::size_t e1) const {
