@@ -377,23 +377,27 @@ void Setup(Engine& eng, const Model& m) {
         }
   }
 
-  // lumped masses and element geometry
+  // lumped masses and element geometry; a bad element is an input error naming it and its part
+  auto bad_element = [&](const Block& b, std::size_t e, const std::string& key_suffix, const std::string& problem,
+                         const std::string& given, const std::string& expected, const std::string& hint) {
+    InputError::Detail d;
+    d.where = {m.origin, 0};
+    d.key = ElementName(m, b, e) + key_suffix;
+    d.problem = problem;
+    d.given = given;
+    d.expected = expected;
+    d.hint = hint;
+    return InputError(d);
+  };
   for (Block& b : eng.blocks) {
     const std::size_t ne = b.elem.size();
     for (std::size_t e = 0; e < ne; ++e) {
       const Index* cn = &b.conn[e * static_cast<std::size_t>(b.nodes_per_elem)];
       if (b.kind == BlockKind::kHex) {
         const double vol = HexVolume(eng, cn);
-        if (!(vol > 0.0)) {
-          InputError::Detail d;
-          d.where = {m.origin, 0};
-          d.key = ElementName(m, b, e) + " " + DescribePart(m, b.part);
-          d.problem = "non-positive initial volume";
-          d.given = std::to_string(vol);
-          d.expected = "> 0";
-          d.hint = "check the node order (LS-DYNA: bottom face 1-4 counter-clockwise seen from the top, then 5-8)";
-          throw InputError(d);
-        }
+        if (!(vol > 0.0))
+          throw bad_element(b, e, " " + DescribePart(m, b.part), "non-positive initial volume", std::to_string(vol), "> 0",
+                            "check the node order (LS-DYNA: bottom face 1-4 counter-clockwise seen from the top, then 5-8)");
         b.vol[e] = vol;
         const double mn = b.mat.rho * vol / 8.0;
         for (int k = 0; k < 8; ++k) eng.mass[static_cast<std::size_t>(cn[k])] += mn;
@@ -411,15 +415,7 @@ void Setup(Engine& eng, const Model& m) {
         }
         b.thick[e] = t;
         const double A = ShellArea(eng, cn);
-        if (!(A > 0.0)) {
-          InputError::Detail d;
-          d.where = {m.origin, 0};
-          d.key = ElementName(m, b, e) + " " + DescribePart(m, b.part);
-          d.problem = "zero shell area";
-          d.given = std::to_string(A);
-          d.expected = "> 0";
-          throw InputError(d);
-        }
+        if (!(A > 0.0)) throw bad_element(b, e, " " + DescribePart(m, b.part), "zero shell area", std::to_string(A), "> 0", "");
         b.vol[e] = A;
         const double me = b.mat.rho * A * t;
         // rotational inertia per node: m_node (t²/12 + A/6), scaled as explicit codes do so that
@@ -441,14 +437,8 @@ void Setup(Engine& eng, const Model& m) {
         const std::size_t a1 = static_cast<std::size_t>(cn[0]), a2 = static_cast<std::size_t>(cn[1]);
         for (std::size_t k = 0; k < 3; ++k) d[k] = eng.x0[3 * a2 + k] - eng.x0[3 * a1 + k];
         const double l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (!(l > 0.0)) {
-          InputError::Detail dd;
-          dd.where = {m.origin, 0};
-          dd.key = ElementName(m, b, e) + " " + DescribePart(m, b.part);
-          dd.problem = "zero-length beam";
-          dd.expected = "N1 and N2 at different positions";
-          throw InputError(dd);
-        }
+        if (!(l > 0.0))
+          throw bad_element(b, e, " " + DescribePart(m, b.part), "zero-length beam", "", "N1 and N2 at different positions", "");
         b.vol[e] = l;
         // initial ê₂: toward the orientation node, else the global axis least aligned with ê₁
         double e2[3] = {0, 0, 0};
@@ -464,14 +454,8 @@ void Setup(Engine& eng, const Model& m) {
         const double pr = (e2[0] * d[0] + e2[1] * d[1] + e2[2] * d[2]) / (l * l);
         for (std::size_t k = 0; k < 3; ++k) e2[k] -= pr * d[k];
         const double n2 = std::sqrt(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
-        if (!(n2 > 1e-12 * l)) {
-          InputError::Detail dd;
-          dd.where = {m.origin, 0};
-          dd.key = ElementName(m, b, e) + " N3";
-          dd.problem = "orientation node lies on the beam axis";
-          dd.hint = "choose an N3 off the line N1-N2";
-          throw InputError(dd);
-        }
+        if (!(n2 > 1e-12 * l))
+          throw bad_element(b, e, " N3", "orientation node lies on the beam axis", "", "", "choose an N3 off the line N1-N2");
         for (std::size_t k = 0; k < 3; ++k) b.e2[3 * e + k] = e2[k] / n2;
         // lumped mass ρAl/2 per node; rotational inertia m (l²/8 + (I_y + I_z)/A) so that the
         // shear-rotation mode (ω² = 8κG/(ρl²)) stays below the axial limit
