@@ -209,19 +209,14 @@ TEST_CASE("hourglass work is booked like the nodal force work: a coarse elastic 
   CHECK(r.summary.energy_ratio_max < 1.001);
 }
 
-TEST_CASE("discrete spring-mass oscillator: period 2π√(m/k) and energy", "[fe][validation][discrete]") {
-  // Node 2 (mass m) on a spring k to node 1 (fixed), initial velocity v₀: x = (v₀/ω) sin ωt.
-  Model m;
-  const double k = 1e5, mass = 2.0, v0 = 1.0;
-  Material spring;
-  spring.type = MaterialType::kSpringElastic;
-  spring.stiffness = k;
-  const Index mat = mesh::AddMaterial(m, spring);
-  const Index sec = mesh::AddSection(m, mesh::DiscreteSection());
-  const Index part = mesh::AddPart(m, sec, mat);
-  const Index n1 = mesh::AddNode(m, 0, 0, 0), n2 = mesh::AddNode(m, 0.1, 0, 0);
+namespace {
+/// One discrete element of `material` from a node fixed at the origin to a node at x = length,
+/// both carrying a lumped mass `mass`; the free node starts at `v0` along x. Returns it.
+Index FixedDiscreteOscillator(Model& m, Index material, double length, double mass, double v0) {
+  const Index part = mesh::AddPart(m, mesh::AddSection(m, mesh::DiscreteSection()), material);
+  const Index n1 = mesh::AddNode(m, 0, 0, 0), n2 = mesh::AddNode(m, length, 0, 0);
   DiscreteElement d;
-  d.id = 1;
+  d.id = static_cast<int>(m.discretes.size()) + 1;
   d.part = part;
   d.n1 = n1;
   d.n2 = n2;
@@ -241,6 +236,19 @@ TEST_CASE("discrete spring-mass oscillator: period 2π√(m/k) and energy", "[fe
   iv.nodes = {n2};
   iv.velocity = {v0, 0, 0};
   m.initial_velocities.push_back(iv);
+  return n2;
+}
+}  // namespace
+
+TEST_CASE("discrete spring-mass oscillator: period 2π√(m/k) and energy", "[fe][validation][discrete]") {
+  // Node 2 (mass m) on a spring k to node 1 (fixed), initial velocity v₀: x = (v₀/ω) sin ωt.
+  Model m;
+  const double k = 1e5, mass = 2.0, v0 = 1.0;
+  Material spring;
+  spring.type = MaterialType::kSpringElastic;
+  spring.stiffness = k;
+  const Index mat = mesh::AddMaterial(m, spring);
+  const Index n2 = FixedDiscreteOscillator(m, mat, 0.1, mass, v0);
   const double w = std::sqrt(k / mass);
   m.controls.end_time = 2.0 * std::numbers::pi / w;
   // The element's stable step 2√(m/k)·TSSFAC (5.5 steps per period) is stable but not accurate
@@ -275,31 +283,8 @@ TEST_CASE("guard damper element dissipates and matches eq 2.15 (MODEL.md section
   dmp.damper_ne = 0.526;
   dmp.damper_ve = -0.144;
   const Index mat = mesh::AddMaterial(m, dmp);
-  const Index sec = mesh::AddSection(m, mesh::DiscreteSection());
-  const Index part = mesh::AddPart(m, sec, mat);
-  const Index n1 = mesh::AddNode(m, 0, 0, 0), n2 = mesh::AddNode(m, 0.5, 0, 0);
-  DiscreteElement d;
-  d.id = 1;
-  d.part = part;
-  d.n1 = n1;
-  d.n2 = n2;
-  m.discretes.push_back(d);
   const double mass = 100.0, v0 = 2.0;
-  for (Index n : {n1, n2}) {
-    LumpedMass lm;
-    lm.id = n + 1;
-    lm.node = n;
-    lm.mass = mass;
-    m.masses.push_back(lm);
-  }
-  Spc fix;
-  fix.nodes = {n1};
-  fix.dof = {true, true, true, true, true, true};
-  m.spcs.push_back(fix);
-  InitialVelocity iv;
-  iv.nodes = {n2};
-  iv.velocity = {-v0, 0, 0};  // compressing the strut
-  m.initial_velocities.push_back(iv);
+  const Index n2 = FixedDiscreteOscillator(m, mat, 0.5, mass, -v0);  // compressing the strut
   m.controls.end_time = 0.1;
   m.controls.dt_max = 1e-5;  // the damper's stability limit 2m/C (0.12 s) is far from accurate
   m.output.glstat_dt = 1e-3;
