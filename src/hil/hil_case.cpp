@@ -9,16 +9,9 @@
 namespace underride::hil {
 namespace {
 
-template <class T>
-toml::Value Default(T v) {
-  toml::Value x;
-  x.data = std::move(v);
-  x.where = {"default", 0};
-  return x;
-}
-toml::Value Num(double v) { return Default(v); }
-toml::Value Str(const std::string& v) { return Default(v); }
-toml::Value Bool(bool v) { return Default(v); }
+constexpr auto& Num = DefaultNumber;
+constexpr auto& Str = DefaultString;
+constexpr auto& Bool = DefaultBool;
 
 Schema MakeSchema() {
   Schema s = impact::ImpactSchema();

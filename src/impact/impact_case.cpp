@@ -7,24 +7,9 @@
 namespace underride::impact {
 namespace {
 
-toml::Value Num(double v) {
-  toml::Value x;
-  x.data = v;
-  x.where = {"default", 0};
-  return x;
-}
-toml::Value Str(const std::string& v) {
-  toml::Value x;
-  x.data = v;
-  x.where = {"default", 0};
-  return x;
-}
-toml::Value Bool(bool v) {
-  toml::Value x;
-  x.data = v;
-  x.where = {"default", 0};
-  return x;
-}
+constexpr auto& Num = DefaultNumber;
+constexpr auto& Str = DefaultString;
+constexpr auto& Bool = DefaultBool;
 
 Schema MakeSchema() {
   Schema s;

@@ -13,18 +13,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-toml::Value Num(double v) {
-  toml::Value x;
-  x.data = v;
-  x.where = {"default", 0};
-  return x;
-}
-toml::Value Str(const std::string& v) {
-  toml::Value x;
-  x.data = v;
-  x.where = {"default", 0};
-  return x;
-}
+constexpr auto& Num = DefaultNumber;
+constexpr auto& Str = DefaultString;
 
 constexpr const char* kDefaultVehicle = "vehicles/kamal-lp-4dof.toml";
 

@@ -18,6 +18,16 @@ namespace underride {
 
 enum class KeyType { kNumber, kString, kBool, kArray };
 
+/// A schema default: the value with the location "default", so that messages say where a value
+/// came from. Used by every module's schema.
+[[nodiscard]] inline toml::Value DefaultValue(toml::Value v) {
+  v.where = {"default", 0};
+  return v;
+}
+[[nodiscard]] inline toml::Value DefaultNumber(double v) { return DefaultValue(toml::Value{v, {}}); }
+[[nodiscard]] inline toml::Value DefaultString(const std::string& v) { return DefaultValue(toml::Value{v, {}}); }
+[[nodiscard]] inline toml::Value DefaultBool(bool v) { return DefaultValue(toml::Value{v, {}}); }
+
 struct KeyDef {
   std::string key;                   ///< dotted key, "damper.damping_ratio"
   KeyType type{KeyType::kNumber};
