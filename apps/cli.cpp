@@ -146,6 +146,13 @@ void WriteText(const std::string& path, const std::string& text) {
   out << text;
 }
 
+std::string PlotPath(const std::optional<std::string>& plot, const std::optional<std::string>& out_dir,
+                     const std::string& in_dir_name, const std::string& bare_name) {
+  if (plot && !plot->empty()) return *plot;
+  if (out_dir) return (std::filesystem::path(*out_dir) / in_dir_name).string();
+  return bare_name.empty() ? in_dir_name : bare_name;
+}
+
 void WritePulseField(JsonWriter& w, const std::vector<double>& t, const std::vector<double>& a) {
   if (t.size() < 2) return;
   criteria::PulseOptions po{.cfc = 60};

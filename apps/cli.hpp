@@ -58,6 +58,19 @@ void MakeDirectory(const std::string& dir);
 /// 3 ms clip, ΔV, OLC, ASI, THIV, PHD and the thesis's and FMVSS 208's pass/fail limits.
 void WritePulseField(JsonWriter& w, const std::vector<double>& t, const std::vector<double>& a);
 
+/// The PNG of `--plot [FILE]`: FILE when given, else DIR/`in_dir_name` with `--out DIR`, else
+/// `bare_name` (default: `in_dir_name`) in the working directory.
+std::string PlotPath(const std::optional<std::string>& plot, const std::optional<std::string>& out_dir,
+                     const std::string& in_dir_name, const std::string& bare_name = {});
+
+/// events.csv (`t,kind,value`) of a run whose events carry t, kind and value.
+template <class Events>
+std::string EventsCsv(const Events& events) {
+  std::string ev = "t,kind,value\n";
+  for (const auto& e : events) ev += std::to_string(e.t) + "," + e.kind + "," + std::to_string(e.value) + "\n";
+  return ev;
+}
+
 /// Runs a plotting script of the Python package (python/underride/<script>, matplotlib) with
 /// `script_args`; $UNDERRIDE_PYTHON overrides the interpreter found at configure time. A failure
 /// is an InputError naming the command and the hint.

@@ -262,7 +262,7 @@ int Run(Args& args) {
   auto rig = hil::MakeRig(rig_spec, c);
   if (identify) {
     std::string png;
-    if (plot) png = !plot->empty() ? *plot : out_dir ? (std::filesystem::path(*out_dir) / "sweep.png").string() : "hil_sweep.png";
+    if (plot) png = PlotPath(plot, out_dir, "sweep.png", "hil_sweep.png");
     return Identify(c, *rig, png, json, out_dir ? *out_dir : "");
   }
   if (!json && !quiet) std::printf("case: %s (%s)\n", source.c_str(), name.c_str());
@@ -275,14 +275,10 @@ int Run(Args& args) {
     WriteCsv(history_csv, hil::HilHistory::Columns(), r.history.ColumnData());
     WriteText((std::filesystem::path(*out_dir) / "case.toml").string(), "# resolved case: " + source + "\n" + values.ToToml());
     WriteText((std::filesystem::path(*out_dir) / "summary.json").string(), SummaryJson(c, name, r));
-    std::string ev = "t,kind,value\n";
-    for (const auto& e : r.events) ev += std::to_string(e.t) + "," + e.kind + "," + std::to_string(e.value) + "\n";
-    WriteText((std::filesystem::path(*out_dir) / "events.csv").string(), ev);
+    WriteText((std::filesystem::path(*out_dir) / "events.csv").string(), EventsCsv(r.events));
   }
   if (plot) {
-    const std::string png = !plot->empty() ? *plot
-                            : out_dir      ? (std::filesystem::path(*out_dir) / "hil.png").string()
-                                           : std::string("hil.png");
+    const std::string png = PlotPath(plot, out_dir, "hil.png");
     if (history_csv.empty()) {
       history_csv = (std::filesystem::temp_directory_path() / "underride_hil_history.csv").string();
       WriteCsv(history_csv, hil::HilHistory::Columns(), r.history.ColumnData());

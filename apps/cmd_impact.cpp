@@ -126,15 +126,10 @@ int Run(Args& args) {
     WriteText((std::filesystem::path(*out_dir) / "case.toml").string(),
               "# resolved case: " + source + "\n" + values.ToToml());
     WriteText((std::filesystem::path(*out_dir) / "summary.json").string(), SummaryJson(c, name, r));
-    std::string ev = "t,kind,value\n";
-    for (const auto& e : r.events)
-      ev += std::to_string(e.t) + "," + e.kind + "," + std::to_string(e.value) + "\n";
-    WriteText((std::filesystem::path(*out_dir) / "events.csv").string(), ev);
+    WriteText((std::filesystem::path(*out_dir) / "events.csv").string(), EventsCsv(r.events));
   }
   if (plot) {
-    std::string png = !plot->empty() ? *plot
-                      : out_dir      ? (std::filesystem::path(*out_dir) / "impact.png").string()
-                                     : std::string("impact.png");
+    const std::string png = PlotPath(plot, out_dir, "impact.png");
     if (history_csv.empty()) {
       const auto tmp = std::filesystem::temp_directory_path() / "underride_impact_history.csv";
       history_csv = tmp.string();

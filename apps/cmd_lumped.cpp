@@ -140,9 +140,7 @@ int Run(Args& args) {
     WriteText((dir / "events.csv").string(), ev);
   }
   if (plot) {
-    const std::string png = !plot->empty() ? *plot
-                            : out_dir      ? (std::filesystem::path(*out_dir) / "lumped.png").string()
-                                           : std::string("lumped.png");
+    const std::string png = PlotPath(plot, out_dir, "lumped.png");
     if (history_csv.empty()) {
       history_csv = (std::filesystem::temp_directory_path() / "underride_lumped_history.csv").string();
       WriteCsv(history_csv, r.history.columns, r.history.ColumnData());

@@ -143,9 +143,7 @@ int Run(Args& args) {
     WriteCsv(csv, names, ptrs);
   }
   if (plot) {
-    const std::string png = !plot->empty() ? *plot
-                            : out_dir      ? (std::filesystem::path(*out_dir) / "pareto.png").string()
-                                           : std::string("pareto.png");
+    const std::string png = PlotPath(plot, out_dir, "pareto.png");
     if (csv.empty()) {
       csv = (std::filesystem::temp_directory_path() / "underride_pareto.csv").string();
       WriteCsv(csv, names, ptrs);
