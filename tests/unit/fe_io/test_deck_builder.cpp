@@ -2,24 +2,17 @@
 // fields, and every refusal names file:line, keyword, card, field and value (asserted on text).
 #include <catch2/catch.hpp>
 
-#include <functional>
-
 #include "underride/fe/io/deck_builder.hpp"
+
+#include "error_text.hpp"
 
 using namespace underride;
 using namespace underride::fe;
 using namespace underride::fe::io;
 
 namespace {
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-bool Has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using test::ErrorOf;
+using test::Has;
 Model Build(const std::string& text, BuildReport* rep = nullptr) { return BuildModel(ReadDeckText(text, "t.k"), rep); }
 
 // A small deck using every supported keyword (fixed columns as the manual defines them).

@@ -4,23 +4,17 @@
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 
 #include "underride/fe/io/keyword_reader.hpp"
+
+#include "error_text.hpp"
 
 using namespace underride;
 using namespace underride::fe::io;
 
 namespace {
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-bool Has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using test::ErrorOf;
+using test::Has;
 
 constexpr FieldDef kNodeLayout[] = {{"NID", 8}, {"X", 16}, {"Y", 16}, {"Z", 16}, {"TC", 8}, {"RC", 8}};
 constexpr FieldDef kTen[] = {{"A", 10}, {"B", 10}, {"C", 10}, {"D", 10}};
