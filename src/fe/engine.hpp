@@ -134,6 +134,7 @@ struct Engine {
   // per-node part (for matsum), first part that uses the node
   std::vector<Index> node_part;
   std::vector<std::uint8_t> rigid_node;  ///< 1 for nodes of rigid bodies (empty: none)
+  bool batched_shells{true};             ///< RunOptions::batched_shells
 };
 
 }  // namespace underride::fe::detail

@@ -50,6 +50,19 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
 ///   c = √(E / (ρ(1 − ν²))).
 ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt);
 
+/// Lanes of ShellUpdateBatch (elements per call).
+inline constexpr int kShellLanes = 8;
+
+/// Whether a shell block's pass can use ShellUpdateBatch (dt > 0, no back stress, no
+/// rate-dependent modulus: the elastic trial is the same for every point then).
+bool ShellBatchable(const Block& b, double dt);
+
+/// ShellUpdate for the kShellLanes consecutive elements e0, e0 + 1, … of b, with the same
+/// arithmetic lane by lane (bit-identical results; shell_batch.cpp), on SIMD lanes. `status`
+/// receives each element's result. Returns false, having changed nothing, when one of them is a
+/// triangle or degenerate: the caller then runs ShellUpdate on each.
+bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStatus* status);
+
 /// Discrete spring/damper along the current axis n = (x₂ − x₁)/|x₂ − x₁|; δ = elongation
 /// (+ OFFSET), F = scale·law(δ, δ̇) (tension positive), f₁ = −F n, f₂ = +F n (internal, resisting
 /// convention: slot = +F n on node 1... see kernels.cpp). Guard damper: compression rate Ṡ = −δ̇.

@@ -898,13 +898,35 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
     std::int64_t bad = ne;
     int err = 0;
     const ElementCarry carry(eng, b);
+    const bool batch = eng.batched_shells && ShellBatchable(b, dt);
     constexpr std::int64_t kChunk = ElementCarry::kChunk;
+    static_assert(kChunk % kShellLanes == 0, "shell batches must not straddle chunks");
     const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) reduction(min : dtmin, bad) if (ne > kMinParallel)
     for (std::int64_t c = 0; c < nchunks; ++c) {
       const std::int64_t e0 = c * kChunk, e1 = std::min(ne, e0 + kChunk);
       if (undoable) carry(static_cast<std::size_t>(e0), static_cast<std::size_t>(e1));
-      for (std::int64_t e = e0; e < e1; ++e) {
+      const auto record = [&](std::int64_t e, const ElemStatus& st) {
+        const std::size_t ue = static_cast<std::size_t>(e);
+        dtmin = std::min(dtmin, st.dt);
+        if (!b.dt_elem.empty()) {
+          b.dt_elem[ue] = st.dt;
+          if (!b.dt_qfix.empty()) b.dt_qfix[ue] = st.q_fixed;
+        }
+        if (st.error != 0) bad = std::min(bad, e);
+      };
+      std::int64_t e = e0;
+      if (batch) {  // shells kShellLanes at a time (the same bits as one at a time)
+        for (; e + kShellLanes <= e1; e += kShellLanes) {
+          ElemStatus sb[kShellLanes];
+          if (ShellUpdateBatch(eng, b, static_cast<std::size_t>(e), dt, sb)) {
+            for (int l = 0; l < kShellLanes; ++l) record(e + l, sb[l]);
+          } else {
+            for (int l = 0; l < kShellLanes; ++l) record(e + l, ShellUpdate(eng, b, static_cast<std::size_t>(e + l), dt));
+          }
+        }
+      }
+      for (; e < e1; ++e) {
         ElemStatus st;
         const std::size_t ue = static_cast<std::size_t>(e);
         switch (b.kind) {
@@ -913,12 +935,7 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
           case BlockKind::kDiscrete: st = DiscreteUpdate(eng, b, ue, dt); break;
           case BlockKind::kBeam: st = BeamUpdate(eng, b, ue, dt); break;
         }
-        dtmin = std::min(dtmin, st.dt);
-        if (!b.dt_elem.empty()) {
-          b.dt_elem[ue] = st.dt;
-          if (!b.dt_qfix.empty()) b.dt_qfix[ue] = st.q_fixed;
-        }
-        if (st.error != 0) bad = std::min(bad, e);
+        record(e, st);
       }
     }
     if (bad < ne && r.error == 0) {
@@ -1472,6 +1489,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
   RunResult res;
   Engine eng;
   Setup(eng, m);
+  eng.batched_shells = o.batched_shells;
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
   res.summary.threads = o.threads > 0 ? o.threads : omp_get_max_threads();

@@ -46,6 +46,9 @@ struct RunOptions {
   /// taken, go back and retake it with TSSFAC × the new limit (costs a copy of the state per
   /// cycle; see docs/fe.md for the measured overhead).
   bool step_rejection{true};
+  /// Shells through the batched SIMD kernel (8 elements per call; the same results bit for bit
+  /// as the one-element kernel, which `false` selects: for comparisons and benchmarks).
+  bool batched_shells{true};
   /// Called at every glstat sample with (time, cycle); may be empty. Must not throw.
   std::function<void(double, long)> on_sample{};
 };

@@ -1,0 +1,352 @@
+/// @file shell_batch.cpp
+/// The Belytschko–Tsay shell kernel of kernels.cpp for kShellLanes consecutive quads at once.
+///
+/// Every quantity of ShellUpdate becomes an array over the lanes and every statement a loop over
+/// them, in the same order of operations, so each lane computes the same IEEE operations on the
+/// same operands as ShellUpdate does for that element (the file is built with -ffp-contract=off:
+/// no fused multiply-adds either way). The compiler turns the lane loops into SIMD instructions;
+/// the function is cloned for AVX-512, AVX2 and the baseline ISA and the loader picks the best
+/// the CPU has. The results are the scalar kernel's bit for bit, which the unit test
+/// "batched shell kernel = scalar kernel bit for bit" checks on distorted, plastic elements.
+///
+/// What the batch does not do it hands back: a triangle or a degenerate element in the batch
+/// (ShellUpdateBatch returns false before it changes anything, and the caller runs ShellUpdate
+/// on each element), and a point that yields or may yield (the point's plane-stress return runs
+/// through the scalar UpdateStressPlane from its state at t_n, as ShellUpdate would run it).
+#include <algorithm>
+#include <cmath>
+
+#include "kernels.hpp"
+
+namespace underride::fe::detail {
+
+bool ShellBatchable(const Block& b, double dt) {
+  return b.kind == BlockKind::kShell && dt > 0.0 && !b.rigid && b.back.empty() && b.mat.lc_E_rate == nullptr &&
+         b.nip >= 1;
+}
+
+namespace {
+constexpr int W = kShellLanes;
+}  // namespace
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(UNDERRIDE_NO_CLONES)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStatus* status) {
+  const Index* cn = &b.conn[4 * e0];
+  for (int l = 0; l < W; ++l)
+    if (cn[4 * l + 3] == cn[4 * l + 2]) return false;  // triangle: ShellUpdate
+  alignas(64) double X[4][3][W], V[4][3][W], Wg[4][3][W];
+  for (int l = 0; l < W; ++l)
+    for (int I = 0; I < 4; ++I) {
+      const std::size_t n = 3 * static_cast<std::size_t>(cn[4 * l + I]);
+      for (int i = 0; i < 3; ++i) {
+        X[I][i][l] = eng.x[n + static_cast<std::size_t>(i)];
+        V[I][i][l] = eng.v[n + static_cast<std::size_t>(i)];
+        Wg[I][i][l] = eng.w[n + static_cast<std::size_t>(i)];
+      }
+    }
+  // co-rotational frame
+  alignas(64) double r31[3][W], r42[3][W], r21[3][W], e1[3][W], e2[3][W], e3[3][W], n3[W], n1[W], pr[W];
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < W; ++l) {
+      r31[i][l] = X[2][i][l] - X[0][i][l];
+      r42[i][l] = X[3][i][l] - X[1][i][l];
+      r21[i][l] = X[1][i][l] - X[0][i][l];
+    }
+  for (int l = 0; l < W; ++l) {
+    e3[0][l] = r31[1][l] * r42[2][l] - r31[2][l] * r42[1][l];
+    e3[1][l] = r31[2][l] * r42[0][l] - r31[0][l] * r42[2][l];
+    e3[2][l] = r31[0][l] * r42[1][l] - r31[1][l] * r42[0][l];
+    n3[l] = std::sqrt(e3[0][l] * e3[0][l] + e3[1][l] * e3[1][l] + e3[2][l] * e3[2][l]);
+  }
+  bool ok = true;
+  for (int l = 0; l < W; ++l) ok = ok && n3[l] > 0.0;
+  if (!ok) return false;  // degenerate: ShellUpdate reports it
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < W; ++l) e3[i][l] /= n3[l];
+  for (int l = 0; l < W; ++l) pr[l] = r21[0][l] * e3[0][l] + r21[1][l] * e3[1][l] + r21[2][l] * e3[2][l];
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < W; ++l) e1[i][l] = r21[i][l] - pr[l] * e3[i][l];
+  for (int l = 0; l < W; ++l) n1[l] = std::sqrt(e1[0][l] * e1[0][l] + e1[1][l] * e1[1][l] + e1[2][l] * e1[2][l]);
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < W; ++l) e1[i][l] /= n1[l];
+  for (int l = 0; l < W; ++l) {
+    e2[0][l] = e3[1][l] * e1[2][l] - e3[2][l] * e1[1][l];
+    e2[1][l] = e3[2][l] * e1[0][l] - e3[0][l] * e1[2][l];
+    e2[2][l] = e3[0][l] * e1[1][l] - e3[1][l] * e1[0][l];
+  }
+  // local coordinates and velocities
+  alignas(64) double xl[4][W], yl[4][W], vl[4][3][W], wl[4][3][W];
+  for (int I = 0; I < 4; ++I)
+    for (int l = 0; l < W; ++l) {
+      const double d0 = X[I][0][l] - X[0][0][l], d1 = X[I][1][l] - X[0][1][l], d2 = X[I][2][l] - X[0][2][l];
+      xl[I][l] = d0 * e1[0][l] + d1 * e1[1][l] + d2 * e1[2][l];
+      yl[I][l] = d0 * e2[0][l] + d1 * e2[1][l] + d2 * e2[2][l];
+      vl[I][0][l] = V[I][0][l] * e1[0][l] + V[I][1][l] * e1[1][l] + V[I][2][l] * e1[2][l];
+      vl[I][1][l] = V[I][0][l] * e2[0][l] + V[I][1][l] * e2[1][l] + V[I][2][l] * e2[2][l];
+      vl[I][2][l] = V[I][0][l] * e3[0][l] + V[I][1][l] * e3[1][l] + V[I][2][l] * e3[2][l];
+      wl[I][0][l] = Wg[I][0][l] * e1[0][l] + Wg[I][1][l] * e1[1][l] + Wg[I][2][l] * e1[2][l];
+      wl[I][1][l] = Wg[I][0][l] * e2[0][l] + Wg[I][1][l] * e2[1][l] + Wg[I][2][l] * e2[2][l];
+      wl[I][2][l] = Wg[I][0][l] * e3[0][l] + Wg[I][1][l] * e3[1][l] + Wg[I][2][l] * e3[2][l];
+    }
+  alignas(64) double A[W], B1[4][W], B2[4][W];
+  for (int l = 0; l < W; ++l)
+    A[l] = 0.5 * ((xl[2][l] - xl[0][l]) * (yl[3][l] - yl[1][l]) - (xl[3][l] - xl[1][l]) * (yl[2][l] - yl[0][l]));
+  for (int l = 0; l < W; ++l) ok = ok && A[l] > 0.0;
+  if (!ok) return false;  // inverted or not finite: ShellUpdate reports it
+  for (int l = 0; l < W; ++l) {
+    const double i2a = 0.5 / A[l];
+    B1[0][l] = (yl[1][l] - yl[3][l]) * i2a;
+    B1[1][l] = (yl[2][l] - yl[0][l]) * i2a;
+    B1[2][l] = (yl[3][l] - yl[1][l]) * i2a;
+    B1[3][l] = (yl[0][l] - yl[2][l]) * i2a;
+    B2[0][l] = (xl[3][l] - xl[1][l]) * i2a;
+    B2[1][l] = (xl[0][l] - xl[2][l]) * i2a;
+    B2[2][l] = (xl[1][l] - xl[3][l]) * i2a;
+    B2[3][l] = (xl[2][l] - xl[0][l]) * i2a;
+  }
+  alignas(64) double dmx[W], dmy[W], dmxy2[W], kx[W], ky[W], kxy2[W], gxz[W], gyz[W];
+  for (int l = 0; l < W; ++l) {
+    dmx[l] = dmy[l] = dmxy2[l] = kx[l] = ky[l] = kxy2[l] = gxz[l] = gyz[l] = 0.0;
+  }
+  for (int I = 0; I < 4; ++I)
+    for (int l = 0; l < W; ++l) {
+      dmx[l] += B1[I][l] * vl[I][0][l];
+      dmy[l] += B2[I][l] * vl[I][1][l];
+      dmxy2[l] += B2[I][l] * vl[I][0][l] + B1[I][l] * vl[I][1][l];
+      kx[l] += B1[I][l] * wl[I][1][l];
+      ky[l] -= B2[I][l] * wl[I][0][l];
+      kxy2[l] += B2[I][l] * wl[I][1][l] - B1[I][l] * wl[I][0][l];
+      gxz[l] += B1[I][l] * vl[I][2][l] + 0.25 * wl[I][1][l];
+      gyz[l] += B2[I][l] * vl[I][2][l] - 0.25 * wl[I][0][l];
+    }
+
+  // through-thickness points
+  const MatParams& mp = b.mat;
+  const bool plastic = mp.plastic();
+  const double lam = mp.lambda, M = mp.M(), G = mp.G, floor_sq = mp.yield_floor_sq;
+  const int nip = b.nip;
+  const double* gz = b.gauss_z.data();
+  const double* gw = b.gauss_w.data();
+  const double sf = b.shear_factor;
+  alignas(64) double t_n[W], de_yz[W], de_zx[W], dzz[W];
+  alignas(64) double nxx[W], nyy[W], nxy[W], mxx[W], myy[W], mxy[W], qx[W], qy[W];
+  for (int l = 0; l < W; ++l) {
+    t_n[l] = b.thick[e0 + static_cast<std::size_t>(l)];
+    de_yz[l] = 0.5 * sf * gyz[l] * dt;
+    de_zx[l] = 0.5 * sf * gxz[l] * dt;
+    dzz[l] = nxx[l] = nyy[l] = nxy[l] = mxx[l] = myy[l] = mxy[l] = qx[l] = qy[l] = 0.0;
+  }
+  PointState* pts = &b.pts[e0 * static_cast<std::size_t>(nip)];
+  for (int k = 0; k < nip; ++k) {
+    const std::size_t uk = static_cast<std::size_t>(k);
+    alignas(64) double z[W], wz[W], de[6][W], s[6][W], rate[W];
+    alignas(64) int full[W];
+    for (int l = 0; l < W; ++l) {
+      const PointState& ps = pts[static_cast<std::size_t>(l * nip) + uk];
+      for (int j = 0; j < 6; ++j) s[j][l] = ps.s[j];
+    }
+    for (int l = 0; l < W; ++l) {
+      z[l] = 0.5 * t_n[l] * gz[uk];
+      wz[l] = 0.5 * t_n[l] * gw[uk];
+      de[0][l] = (dmx[l] + z[l] * kx[l]) * dt;
+      de[1][l] = (dmy[l] + z[l] * ky[l]) * dt;
+      de[3][l] = 0.5 * (dmxy2[l] + z[l] * kxy2[l]) * dt;
+      de[4][l] = de_yz[l];
+      de[5][l] = de_zx[l];
+      // UpdateStressPlane: the elastic guess of Δε_zz, then UpdateStress3D's elastic trial
+      de[2][l] = -(lam * (de[0][l] + de[1][l]) + s[2][l]) / M;
+      const double tr = de[0][l] + de[1][l] + de[2][l];
+      const double dd = de[0][l] * de[0][l] + de[1][l] * de[1][l] + de[2][l] * de[2][l] +
+                        2.0 * (de[3][l] * de[3][l] + de[4][l] * de[4][l] + de[5][l] * de[5][l]);
+      rate[l] = std::sqrt(2.0 / 3.0 * dd) / dt;
+      const double lt = lam * tr;
+      s[0][l] += lt + 2.0 * G * de[0][l];
+      s[1][l] += lt + 2.0 * G * de[1][l];
+      s[2][l] += lt + 2.0 * G * de[2][l];
+      s[3][l] += 2.0 * G * de[3][l];
+      s[4][l] += 2.0 * G * de[4][l];
+      s[5][l] += 2.0 * G * de[5][l];
+    }
+    if (plastic) {
+      for (int l = 0; l < W; ++l) {
+        // UpdateStress3D's certainly-elastic exit, then UpdateStressPlane's σ_zz test
+        const double mean = (s[0][l] + s[1][l] + s[2][l]) / 3.0;
+        const double xi0 = s[0][l] - mean, xi1 = s[1][l] - mean, xi2 = s[2][l] - mean;
+        const double j2x2 = xi0 * xi0 + xi1 * xi1 + xi2 * xi2 +
+                            2.0 * (s[3][l] * s[3][l] + s[4][l] * s[4][l] + s[5][l] * s[5][l]);
+        const double tol = 1e-9 * (std::abs(s[0][l]) + std::abs(s[1][l]) + std::abs(s[3][l]) + 1e-30);
+        // (a NaN takes the scalar path, as in UpdateStress3D)
+        full[l] = static_cast<int>(!(1.5 * j2x2 < floor_sq)) | static_cast<int>(!(std::abs(s[2][l]) <= tol));
+      }
+    } else {
+      for (int l = 0; l < W; ++l) full[l] = 0;
+    }
+    for (int l = 0; l < W; ++l) {
+      PointState& ps = pts[static_cast<std::size_t>(l * nip) + uk];
+      if (full[l]) {  // may yield: the scalar return from the state at t_n
+        double d[6] = {de[0][l], de[1][l], 0.0, de[3][l], de[4][l], de[5][l]};
+        UpdateStressPlane(mp, ps, nullptr, d, dt);
+        de[2][l] = d[2];
+        for (int j = 0; j < 6; ++j) s[j][l] = ps.s[j];
+      } else {
+        s[2][l] = 0.0;
+        for (int j = 0; j < 6; ++j) ps.s[j] = s[j][l];
+        if (plastic) ps.rate = rate[l];
+      }
+    }
+    for (int l = 0; l < W; ++l) {
+      dzz[l] += wz[l] * de[2][l];
+      nxx[l] += wz[l] * s[0][l];
+      nyy[l] += wz[l] * s[1][l];
+      nxy[l] += wz[l] * s[3][l];
+      mxx[l] += wz[l] * z[l] * s[0][l];
+      myy[l] += wz[l] * z[l] * s[1][l];
+      mxy[l] += wz[l] * z[l] * s[3][l];
+      qy[l] += wz[l] * s[4][l];
+      qx[l] += wz[l] * s[5][l];
+    }
+  }
+
+  // resultants → local nodal forces and moments
+  alignas(64) double Fl[4][3][W], Ml[4][2][W], c[W], hg_before[W], msf[W];
+  for (int I = 0; I < 4; ++I)
+    for (int l = 0; l < W; ++l) {
+      Fl[I][0][l] = A[l] * (B1[I][l] * nxx[l] + B2[I][l] * nxy[l]);
+      Fl[I][1][l] = A[l] * (B2[I][l] * nyy[l] + B1[I][l] * nxy[l]);
+      Fl[I][2][l] = A[l] * (B1[I][l] * qx[l] + B2[I][l] * qy[l]);
+      Ml[I][0][l] = A[l] * (-B2[I][l] * myy[l] - B1[I][l] * mxy[l] - 0.25 * qy[l]);
+      Ml[I][1][l] = A[l] * (B1[I][l] * mxx[l] + B2[I][l] * mxy[l] + 0.25 * qx[l]);
+    }
+  for (int l = 0; l < W; ++l) {
+    const std::size_t e = e0 + static_cast<std::size_t>(l);
+    hg_before[l] = b.e_hg[e];
+    msf[l] = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
+    c[l] = std::sqrt(mp.E / (mp.rho * msf[l] * (1.0 - mp.nu * mp.nu)));
+  }
+  if (b.hg.active()) {
+    const double h[4] = {1, -1, 1, -1};
+    alignas(64) double gm[4][W], qd[5][W], Q[5][W], cf[5][W], pw[W], hx[W], hy[W], bb[W];
+    for (int l = 0; l < W; ++l) hx[l] = hy[l] = bb[l] = 0.0;
+    for (int I = 0; I < 4; ++I)
+      for (int l = 0; l < W; ++l) {
+        hx[l] += h[I] * xl[I][l];
+        hy[l] += h[I] * yl[I][l];
+      }
+    for (int I = 0; I < 4; ++I)
+      for (int l = 0; l < W; ++l) {
+        gm[I][l] = h[I] - hx[l] * B1[I][l] - hy[l] * B2[I][l];
+        bb[l] += B1[I][l] * B1[I][l] + B2[I][l] * B2[I][l];
+      }
+    for (int j = 0; j < 5; ++j)
+      for (int l = 0; l < W; ++l) qd[j][l] = 0.0;
+    for (int I = 0; I < 4; ++I)
+      for (int l = 0; l < W; ++l) {
+        qd[0][l] += gm[I][l] * wl[I][0][l];
+        qd[1][l] += gm[I][l] * wl[I][1][l];
+        qd[2][l] += gm[I][l] * vl[I][2][l];
+        qd[3][l] += gm[I][l] * vl[I][0][l];
+        qd[4][l] += gm[I][l] * vl[I][1][l];
+      }
+    const double qm = b.hg.qm;
+    if (b.hg.stiffness()) {
+      for (int l = 0; l < W; ++l) {
+        const double t = t_n[l];
+        const double cb = qm * mp.E * t * t * t * A[l] * bb[l] / 192.0;
+        const double cz = qm * sf * mp.G * t * t * t * bb[l] / 12.0;
+        const double cm = qm * mp.E * t * A[l] * bb[l] / 8.0;
+        cf[0][l] = cb;
+        cf[1][l] = cb;
+        cf[2][l] = cz;
+        cf[3][l] = cm;
+        cf[4][l] = cm;
+      }
+    } else {
+      for (int l = 0; l < W; ++l) {
+        const double t = t_n[l];
+        const double rho_s = mp.rho * msf[l];
+        const double cm = qm * rho_s * c[l] * t * std::sqrt(A[l]) / 4.0;
+        const double cb = qm * rho_s * c[l] * t * t * std::sqrt(A[l] * (t * t / 12.0 + A[l] / 6.0)) / 4.0;
+        cf[0][l] = cb;
+        cf[1][l] = cb;
+        cf[2][l] = cm;
+        cf[3][l] = cm;
+        cf[4][l] = cm;
+      }
+    }
+    double* hq = &b.hgq[5 * e0];
+    alignas(64) double hq0[5][W], ehg[W];
+    for (int l = 0; l < W; ++l) {
+      for (int j = 0; j < 5; ++j) hq0[j][l] = hq[5 * l + j];
+      ehg[l] = hg_before[l];
+    }
+    if (b.hg.stiffness()) {
+      for (int j = 0; j < 5; ++j)
+        for (int l = 0; l < W; ++l) Q[j][l] = hq0[j][l] + dt * cf[j][l] * qd[j][l];
+    } else {
+      for (int j = 0; j < 5; ++j)
+        for (int l = 0; l < W; ++l) Q[j][l] = cf[j][l] * qd[j][l];
+    }
+    for (int l = 0; l < W; ++l) pw[l] = 0.0;
+    for (int j = 0; j < 5; ++j)
+      for (int l = 0; l < W; ++l) pw[l] += 0.5 * (hq0[j][l] + Q[j][l]) * qd[j][l];
+    for (int l = 0; l < W; ++l) ehg[l] += dt * pw[l];
+    for (int l = 0; l < W; ++l) {
+      for (int j = 0; j < 5; ++j) hq[5 * l + j] = Q[j][l];
+      b.e_hg[e0 + static_cast<std::size_t>(l)] = ehg[l];
+    }
+    for (int I = 0; I < 4; ++I)
+      for (int l = 0; l < W; ++l) {
+        Ml[I][0][l] += Q[0][l] * gm[I][l];
+        Ml[I][1][l] += Q[1][l] * gm[I][l];
+        Fl[I][2][l] += Q[2][l] * gm[I][l];
+        Fl[I][0][l] += Q[3][l] * gm[I][l];
+        Fl[I][1][l] += Q[4][l] * gm[I][l];
+      }
+  }
+  if (b.thickness_update)
+    for (int l = 0; l < W; ++l) {
+      double& t = b.thick[e0 + static_cast<std::size_t>(l)];
+      t *= (1.0 + dzz[l] / t);
+    }
+  // global forces and moments to the slots; internal energy as their work over the step
+  double* out = &eng.slot[6 * static_cast<std::size_t>(b.slot0[e0])];  // the batch's slots are consecutive
+  alignas(64) double old[4][6][W], fm[4][6][W], wn[W], ls[W];
+  for (int l = 0; l < W; ++l)
+    for (int I = 0; I < 4; ++I)
+      for (int j = 0; j < 6; ++j) old[I][j][l] = out[24 * l + 6 * I + j];
+  for (int l = 0; l < W; ++l) wn[l] = 0.0;
+  for (int I = 0; I < 4; ++I)
+    for (int i = 0; i < 3; ++i)
+      for (int l = 0; l < W; ++l) {
+        const double f = Fl[I][0][l] * e1[i][l] + Fl[I][1][l] * e2[i][l] + Fl[I][2][l] * e3[i][l];
+        const double mo = Ml[I][0][l] * e1[i][l] + Ml[I][1][l] * e2[i][l];
+        wn[l] += 0.5 * (old[I][i][l] + f) * V[I][i][l] + 0.5 * (old[I][3 + i][l] + mo) * Wg[I][i][l];
+        fm[I][i][l] = f;
+        fm[I][3 + i][l] = mo;
+      }
+  for (int l = 0; l < W; ++l)
+    for (int I = 0; I < 4; ++I)
+      for (int j = 0; j < 6; ++j) out[24 * l + 6 * I + j] = fm[I][j][l];
+  // stable step ℓ_s / c, ℓ_s = A / max side
+  for (int l = 0; l < W; ++l) ls[l] = 0.0;
+  for (int I = 0; I < 4; ++I)
+    for (int l = 0; l < W; ++l) {
+      const int J = (I + 1) % 4;
+      const double d0 = X[J][0][l] - X[I][0][l], d1 = X[J][1][l] - X[I][1][l], d2 = X[J][2][l] - X[I][2][l];
+      ls[l] = std::max(ls[l], d0 * d0 + d1 * d1 + d2 * d2);
+    }
+  for (int l = 0; l < W; ++l) ls[l] = 1.0 * A[l] / std::sqrt(ls[l]);
+  for (int l = 0; l < W; ++l) {
+    const std::size_t e = e0 + static_cast<std::size_t>(l);
+    b.e_int[e] += dt * wn[l] - (b.e_hg[e] - hg_before[l]);
+    b.vol[e] = A[l];
+    status[l] = ElemStatus{};
+    status[l].dt = ls[l] / c[l];
+    if (!std::isfinite(nxx[l] + nyy[l] + mxx[l] + Fl[0][0][l])) status[l].error = 2;
+  }
+  return true;
+}
+
+}  // namespace underride::fe::detail
