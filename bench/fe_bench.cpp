@@ -3,9 +3,10 @@
 //  - one-point hexes (Flanagan–Belytschko), material 24;
 // on square meshes from 10³ to 10⁶ elements, 1 and 2 threads, plus bytes of engine state per
 // element. Usage (see docs/fe.md):
-//   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej][,scalar] [kinds=shell,hex]
+//   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej][,scalar][,twins] [kinds=shell,hex]
 // (norej: RunOptions::step_rejection = false, to measure the cost of keeping the step undoable;
 // scalar: RunOptions::batched_shells = false, the one-element shell kernel instead of the batched one;
+// twins: RunOptions::step_rejection_precheck = false, twin arrays for step rejection in every model;
 // kinds: run only the shell or only the hex meshes)
 // Prints one CSV line per run: kind,elements,threads,cycles,ns_per_element_cycle (wall clock),
 // cpu_ns_per_element_cycle (process CPU time / threads: less sensitive to a shared machine's
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
   const std::string mode = argc > 4 ? argv[4] : "rej";
   const bool rejection = mode.find("norej") == std::string::npos;
   const bool batched = mode.find("scalar") == std::string::npos;
+  const bool precheck = mode.find("twins") == std::string::npos;
   const std::string kinds = argc > 5 ? argv[5] : "shell,hex";
   std::printf("kind,elements,threads,cycles,ns_per_element_cycle,cpu_ns_per_element_cycle,bytes_per_element\n");
   for (const char* kind : {"shell_mat19_nip5", "hex_mat24"}) {
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
         RunOptions o;
         o.step_rejection = rejection;
         o.batched_shells = batched;
+        o.step_rejection_precheck = precheck;
         o.threads = threads;
         o.progress = 0;
         o.max_cycles = std::max(20L, static_cast<long>(budget / ne));

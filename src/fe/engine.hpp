@@ -47,6 +47,7 @@ struct Block {
   std::vector<double> aux;         ///< discrete: 3 per element (initial length, last force, max |dF/dδ| or |dF/dδ̇|)
   std::vector<double> vol;         ///< hex: initial volume; shell: current area; discrete: OFFSET
   ///< (thick holds the discrete scale factor S)
+  double dt_min{1e300};             ///< smallest element step of the last pass
   int npts{1};
   int nodes_per_elem{8};
   bool thickness_update{true};     ///< shells: t ← t (1 + ∫Δε_zz dz / t)
@@ -135,6 +136,9 @@ struct Engine {
   std::vector<Index> node_part;
   std::vector<std::uint8_t> rigid_node;  ///< 1 for nodes of rigid bodies (empty: none)
   bool batched_shells{true};             ///< RunOptions::batched_shells
+  /// Step rejection decides from the stable steps alone before the pass (StableStepPass), so
+  /// that the pass updates in place and only x has a twin; false: every undoable array has one.
+  bool undo_precheck{false};
 };
 
 }  // namespace underride::fe::detail

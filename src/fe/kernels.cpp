@@ -22,6 +22,24 @@ inline void Cross(const double a[3], const double b[3], double c[3]) {
 inline double Dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 inline double Norm(const double a[3]) { return std::sqrt(Dot(a, a)); }
 
+inline void GatherShellX(const Engine& eng, const Index* cn, double X[4][3]) {
+  for (int I = 0; I < 4; ++I)
+    for (int i = 0; i < 3; ++i) X[I][i] = eng.x[3 * static_cast<std::size_t>(cn[I]) + static_cast<std::size_t>(i)];
+}
+
+/// The shell's characteristic length ℓ_s = A / max side (quad), 2A / max side (triangle), with
+/// A = ½|r₃₁ × r₄₂| (the BT area ½((x₃−x₁)(y₄−y₂) − (x₄−x₂)(y₃−y₁)) in the co-rotational frame,
+/// e₃ ∥ r₃₁ × r₄₂, equals it: so the stable step needs no frame).
+inline double ShellStepOfGeometry(const double X[4][3], double A, bool tri) {
+  double lmax = 0.0;
+  for (int I = 0; I < 4; ++I) {
+    const int J = (I + 1) % 4;
+    double d[3] = {X[J][0] - X[I][0], X[J][1] - X[I][1], X[J][2] - X[I][2]};
+    lmax = std::max(lmax, Dot(d, d));
+  }
+  return (tri ? 2.0 : 1.0) * A / std::sqrt(lmax);
+}
+
 /// Node permutations taking the formula's node 1 to node I by a proper rotation of the cube.
 struct HexPerms {
   int p[8][8];
@@ -453,16 +471,27 @@ ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
   }
   if (dt > 0.0) b.e_int[e] += dt * wn - (b.e_hg[e] - hg_before);
   b.vol[e] = A;
-  double lmax = 0.0;
-  for (int I = 0; I < 4; ++I) {
-    const int J = (I + 1) % 4;
-    double d[3] = {X[J][0] - X[I][0], X[J][1] - X[I][1], X[J][2] - X[I][2]};
-    lmax = std::max(lmax, Dot(d, d));
-  }
-  const double ls = (tri ? 2.0 : 1.0) * A / std::sqrt(lmax);
-  st.dt = ls / c;
+  st.dt = ShellStepOfGeometry(X, 0.5 * n3, tri) / c;
   if (!std::isfinite(nxx + nyy + mxx + Fl[0][0])) st.error = 2;
   return st;
+}
+
+double ShellStableStep(const Engine& eng, const Block& b, std::size_t e) {
+  const Index* cn = &b.conn[4 * e];
+  double X[4][3];
+  GatherShellX(eng, cn, X);
+  double r31[3], r42[3], e3[3];
+  for (int i = 0; i < 3; ++i) {
+    r31[i] = X[2][i] - X[0][i];
+    r42[i] = X[3][i] - X[1][i];
+  }
+  Cross(r31, r42, e3);
+  const double n3 = Norm(e3);
+  if (!(n3 > 0.0)) return 1e300;  // the pass reports it
+  const MatParams& mp = b.mat;
+  const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
+  const double c = std::sqrt(mp.E / (mp.rho * msf * (1.0 - mp.nu * mp.nu)));
+  return ShellStepOfGeometry(X, 0.5 * n3, cn[3] == cn[2]) / c;
 }
 
 ElemStatus DiscreteUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
@@ -490,27 +519,23 @@ ElemStatus DiscreteUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
   const double rate = Dot(dv, nvec);
   const Material& mat = *b.material;
   const double scale = b.thick[e];  // thick holds the scale factor S for discretes
-  double F = 0.0, kdt = 0.0, cdt = 0.0;
+  double F = 0.0;
   const Model& m = *eng.model;
   switch (mat.type) {
     case MaterialType::kSpringElastic:
       F = mat.stiffness * delta;
-      kdt = mat.stiffness;
       break;
     case MaterialType::kDamperViscous:
       F = mat.damping * rate;
-      cdt = mat.damping;
       break;
     case MaterialType::kSpringNonlinearElastic: {
       const Curve& c = m.curves[static_cast<std::size_t>(mat.force_curve)];
       F = EvalCurve(c, delta);
-      kdt = b.aux[3 * e + 2];  // max slope, precomputed
       break;
     }
     case MaterialType::kDamperNonlinearViscous: {
       const Curve& c = m.curves[static_cast<std::size_t>(mat.force_curve)];
       F = EvalCurve(c, rate);
-      cdt = b.aux[3 * e + 2];
       break;
     }
     case MaterialType::kGuardDamper: {
@@ -522,15 +547,12 @@ ElemStatus DiscreteUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
       dp.rebound_slope = mat.damper_ne;
       dp.rebound_knee = mat.damper_ve;
       F = -guard::CalcDamperForce(dp, -rate);  // compression rate Ṡ = −δ̇; tension-positive force
-      cdt = b.aux[3 * e + 2];
       break;
     }
     default:
       break;
   }
   F *= scale;
-  kdt *= std::abs(scale);
-  cdt *= std::abs(scale);
   const double Fold = b.aux[3 * e + 1];
   if (dt > 0.0) b.e_int[e] += 0.5 * (Fold + F) * rate * dt;
   b.aux[3 * e + 1] = F;
@@ -540,15 +562,33 @@ ElemStatus DiscreteUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
     out[i] = -F * nvec[i];
     out[6 + i] = F * nvec[i];
   }
-  const double m1 = eng.mass[i1];
+  st.dt = DiscreteStableStep(eng, b, e);
+  if (!std::isfinite(F)) st.error = 2;
+  return st;
+}
+
+double DiscreteStableStep(const Engine& eng, const Block& b, std::size_t e) {
+  const Index n1 = b.conn[2 * e], n2 = b.conn[2 * e + 1];
+  const Material& mat = *b.material;
+  double kdt = 0.0, cdt = 0.0;  // the law's largest |dF/dδ| and |dF/dδ̇|
+  switch (mat.type) {
+    case MaterialType::kSpringElastic: kdt = mat.stiffness; break;
+    case MaterialType::kDamperViscous: cdt = mat.damping; break;
+    case MaterialType::kSpringNonlinearElastic: kdt = b.aux[3 * e + 2]; break;  // max slope, precomputed
+    case MaterialType::kDamperNonlinearViscous:
+    case MaterialType::kGuardDamper: cdt = b.aux[3 * e + 2]; break;
+    default: break;
+  }
+  const double scale = b.thick[e];  // thick holds the scale factor S for discretes
+  kdt *= std::abs(scale);
+  cdt *= std::abs(scale);
+  const double m1 = eng.mass[static_cast<std::size_t>(n1)];
   const double m2 = n2 != kNone ? eng.mass[static_cast<std::size_t>(n2)] : 1e300;
   const double meff = 1.0 / (1.0 / m1 + 1.0 / m2);
   double dte = 1e300;
   if (kdt > 0.0) dte = std::min(dte, 2.0 * std::sqrt(meff / kdt));
   if (cdt > 0.0) dte = std::min(dte, 2.0 * meff / cdt);
-  st.dt = dte;
-  if (!std::isfinite(F)) st.error = 2;
-  return st;
+  return dte;
 }
 
 ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
@@ -633,16 +673,27 @@ ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
     out[9 + k] = g[3];
   }
   if (dt > 0.0) b.e_int[e] += dt * wn;
-  const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
-  st.dt = l / std::sqrt(b.mat.E / (b.mat.rho * msf));
+  st.dt = BeamStableStepOfLength(b, e, l);
   if (!std::isfinite(N + My + Mz + Qy + Qz)) st.error = 2;
   return st;
 }
 
+double BeamStableStepOfLength(const Block& b, std::size_t e, double l) {
+  const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
+  return l / std::sqrt(b.mat.E / (b.mat.rho * msf));
+}
+
+double BeamStableStep(const Engine& eng, const Block& b, std::size_t e) {
+  const std::size_t i1 = static_cast<std::size_t>(b.conn[2 * e]), i2 = static_cast<std::size_t>(b.conn[2 * e + 1]);
+  double d[3];
+  for (std::size_t k = 0; k < 3; ++k) d[k] = eng.x[3 * i2 + k] - eng.x[3 * i1 + k];
+  const double l = Norm(d);
+  return l > 0.0 ? BeamStableStepOfLength(b, e, l) : 1e300;
+}
+
 void ShellFrame(const Engine& eng, const Index* cn, double R[3][3]) {
   double X[4][3];
-  for (int I = 0; I < 4; ++I)
-    for (int i = 0; i < 3; ++i) X[I][i] = eng.x[3 * static_cast<std::size_t>(cn[I]) + static_cast<std::size_t>(i)];
+  GatherShellX(eng, cn, X);
   double r31[3], r42[3], r21[3];
   for (int i = 0; i < 3; ++i) {
     r31[i] = X[2][i] - X[0][i];

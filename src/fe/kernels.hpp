@@ -77,6 +77,17 @@ ElemStatus DiscreteUpdate(Engine& eng, Block& b, std::size_t e, double dt);
 ///   power. Time step l / √(E/ρ).
 ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt);
 
+/// Stable steps alone, from the current coordinates (and masses), with the same arithmetic as
+/// the Update kernels' ElemStatus::dt: step rejection decides with them before a pass changes
+/// any element state. 1e300 where the element is degenerate (the pass reports it).
+double ShellStableStep(const Engine& eng, const Block& b, std::size_t e);
+double BeamStableStep(const Engine& eng, const Block& b, std::size_t e);
+double BeamStableStepOfLength(const Block& b, std::size_t e, double length);
+double DiscreteStableStep(const Engine& eng, const Block& b, std::size_t e);
+/// ShellStableStep of the kShellLanes consecutive elements e0, … (shell_batch.cpp); false,
+/// with nothing written, when one of them is a triangle or degenerate.
+bool ShellStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double* dt);
+
 /// The BT co-rotational frame of a shell at the current coordinates (rows e1, e2, e3).
 void ShellFrame(const Engine& eng, const Index* cn, double R[3][3]);
 

@@ -27,32 +27,28 @@ bool ShellBatchable(const Block& b, double dt) {
 
 namespace {
 constexpr int W = kShellLanes;
-}  // namespace
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(UNDERRIDE_NO_CLONES)
-__attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStatus* status) {
-  const Index* cn = &b.conn[4 * e0];
-  for (int l = 0; l < W; ++l)
-    if (cn[4 * l + 3] == cn[4 * l + 2]) return false;  // triangle: ShellUpdate
-  alignas(64) double X[4][3][W], V[4][3][W], Wg[4][3][W];
+/// The co-rotational frame, local coordinates and area of a batch (ShellUpdate's arithmetic).
+struct BatchFrame {
+  alignas(64) double X[4][3][W];
+  alignas(64) double e1[3][W], e2[3][W], e3[3][W], n3[W], xl[4][W], yl[4][W], A[W];
+};
+
+[[gnu::always_inline]] inline void GatherX(const Engine& eng, const Index* cn, double (&X)[4][3][W]) {
   for (int l = 0; l < W; ++l)
     for (int I = 0; I < 4; ++I) {
       const std::size_t n = 3 * static_cast<std::size_t>(cn[4 * l + I]);
-      for (int i = 0; i < 3; ++i) {
-        X[I][i][l] = eng.x[n + static_cast<std::size_t>(i)];
-        V[I][i][l] = eng.v[n + static_cast<std::size_t>(i)];
-        Wg[I][i][l] = eng.w[n + static_cast<std::size_t>(i)];
-      }
+      for (int i = 0; i < 3; ++i) X[I][i][l] = eng.x[n + static_cast<std::size_t>(i)];
     }
-  // co-rotational frame
-  alignas(64) double r31[3][W], r42[3][W], r21[3][W], e1[3][W], e2[3][W], e3[3][W], n3[W], n1[W], pr[W];
+}
+
+/// r₃₁ × r₄₂ and its length n₃ (= 2A).
+[[gnu::always_inline]] inline void NormalOf(const double (&X)[4][3][W], double (&e3)[3][W], double (&n3)[W]) {
+  alignas(64) double r31[3][W], r42[3][W];
   for (int i = 0; i < 3; ++i)
     for (int l = 0; l < W; ++l) {
       r31[i][l] = X[2][i][l] - X[0][i][l];
       r42[i][l] = X[3][i][l] - X[1][i][l];
-      r21[i][l] = X[1][i][l] - X[0][i][l];
     }
   for (int l = 0; l < W; ++l) {
     e3[0][l] = r31[1][l] * r42[2][l] - r31[2][l] * r42[1][l];
@@ -60,9 +56,23 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
     e3[2][l] = r31[0][l] * r42[1][l] - r31[1][l] * r42[0][l];
     n3[l] = std::sqrt(e3[0][l] * e3[0][l] + e3[1][l] * e3[1][l] + e3[2][l] * e3[2][l]);
   }
+}
+
+/// Fills g for the quads of cn[0 .. 4W); false when one of them is degenerate (n₃ or A not > 0).
+[[gnu::always_inline]] inline bool MakeBatchFrame(const Engine& eng, const Index* cn, BatchFrame& g) {
+  auto& X = g.X;
+  auto& e1 = g.e1;
+  auto& e2 = g.e2;
+  auto& e3 = g.e3;
+  const auto& n3 = g.n3;
+  GatherX(eng, cn, X);
+  NormalOf(X, e3, g.n3);
+  alignas(64) double r21[3][W], n1[W], pr[W];
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < W; ++l) r21[i][l] = X[1][i][l] - X[0][i][l];
   bool ok = true;
   for (int l = 0; l < W; ++l) ok = ok && n3[l] > 0.0;
-  if (!ok) return false;  // degenerate: ShellUpdate reports it
+  if (!ok) return false;
   for (int i = 0; i < 3; ++i)
     for (int l = 0; l < W; ++l) e3[i][l] /= n3[l];
   for (int l = 0; l < W; ++l) pr[l] = r21[0][l] * e3[0][l] + r21[1][l] * e3[1][l] + r21[2][l] * e3[2][l];
@@ -76,13 +86,103 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
     e2[1][l] = e3[2][l] * e1[0][l] - e3[0][l] * e1[2][l];
     e2[2][l] = e3[0][l] * e1[1][l] - e3[1][l] * e1[0][l];
   }
-  // local coordinates and velocities
-  alignas(64) double xl[4][W], yl[4][W], vl[4][3][W], wl[4][3][W];
   for (int I = 0; I < 4; ++I)
     for (int l = 0; l < W; ++l) {
       const double d0 = X[I][0][l] - X[0][0][l], d1 = X[I][1][l] - X[0][1][l], d2 = X[I][2][l] - X[0][2][l];
-      xl[I][l] = d0 * e1[0][l] + d1 * e1[1][l] + d2 * e1[2][l];
-      yl[I][l] = d0 * e2[0][l] + d1 * e2[1][l] + d2 * e2[2][l];
+      g.xl[I][l] = d0 * e1[0][l] + d1 * e1[1][l] + d2 * e1[2][l];
+      g.yl[I][l] = d0 * e2[0][l] + d1 * e2[1][l] + d2 * e2[2][l];
+    }
+  const auto& xl = g.xl;
+  const auto& yl = g.yl;
+  for (int l = 0; l < W; ++l)
+    g.A[l] = 0.5 * ((xl[2][l] - xl[0][l]) * (yl[3][l] - yl[1][l]) - (xl[3][l] - xl[1][l]) * (yl[2][l] - yl[0][l]));
+  for (int l = 0; l < W; ++l) ok = ok && g.A[l] > 0.0;
+  return ok;
+}
+
+/// The stable step ℓ_s / c of each lane, ℓ_s = A / max side with A = ½n₃ (ShellStepOfGeometry),
+/// c² = E/(ρ(1 − ν²)).
+[[gnu::always_inline]] inline void BatchStableStep(const Block& b, std::size_t e0, const double (&X)[4][3][W],
+                                                   const double (&n3)[W], double* c, double* dt) {
+  const MatParams& mp = b.mat;
+  for (int l = 0; l < W; ++l) {
+    const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e0 + static_cast<std::size_t>(l)];
+    c[l] = std::sqrt(mp.E / (mp.rho * msf * (1.0 - mp.nu * mp.nu)));
+  }
+  alignas(64) double ls[W];
+  for (int l = 0; l < W; ++l) ls[l] = 0.0;
+  for (int I = 0; I < 4; ++I)
+    for (int l = 0; l < W; ++l) {
+      const int J = (I + 1) % 4;
+      const double d0 = X[J][0][l] - X[I][0][l], d1 = X[J][1][l] - X[I][1][l], d2 = X[J][2][l] - X[I][2][l];
+      ls[l] = std::max(ls[l], d0 * d0 + d1 * d1 + d2 * d2);
+    }
+  for (int l = 0; l < W; ++l) dt[l] = 1.0 * (0.5 * n3[l]) / std::sqrt(ls[l]) / c[l];
+}
+
+bool HasTriangle(const Index* cn) {
+  for (int l = 0; l < W; ++l)
+    if (cn[4 * l + 3] == cn[4 * l + 2]) return true;
+  return false;
+}
+
+}  // namespace
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(UNDERRIDE_NO_CLONES)
+#define UNDERRIDE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define UNDERRIDE_SIMD_CLONES
+#endif
+
+UNDERRIDE_SIMD_CLONES
+bool ShellStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double* dt) {
+  const Index* cn = &b.conn[4 * e0];
+  if (HasTriangle(cn)) return false;
+  alignas(64) double X[4][3][W], e3[3][W], n3[W], c[W];
+  GatherX(eng, cn, X);
+  NormalOf(X, e3, n3);
+  bool ok = true;
+  for (int l = 0; l < W; ++l) ok = ok && n3[l] > 0.0;
+  if (!ok) return false;
+  BatchStableStep(b, e0, X, n3, c, dt);
+  return true;
+}
+
+UNDERRIDE_SIMD_CLONES
+bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStatus* status) {
+  const Index* cn = &b.conn[4 * e0];
+  if (HasTriangle(cn)) return false;  // ShellUpdate
+  {  // the point states and slots of the batch after next, ahead of their in-place update
+     // (measured: ≈ 15 % less time per element-cycle out of cache, docs/fe.md)
+    const std::size_t ne = b.elem.size();
+    const std::size_t ahead = e0 + 2 * W;
+    if (ahead + W <= ne) {
+      const char* p0 = reinterpret_cast<const char*>(&b.pts[ahead * static_cast<std::size_t>(b.nip)]);
+      for (std::size_t o = 0; o < W * b.nip * sizeof(PointState); o += 64) __builtin_prefetch(p0 + o, 1, 3);
+      const char* s0 = reinterpret_cast<const char*>(&eng.slot[6 * static_cast<std::size_t>(b.slot0[ahead])]);
+      for (std::size_t o = 0; o < W * 24 * sizeof(double); o += 64) __builtin_prefetch(s0 + o, 1, 3);
+    }
+  }
+  BatchFrame g;
+  if (!MakeBatchFrame(eng, cn, g)) return false;  // degenerate: ShellUpdate reports it
+  const auto& e1 = g.e1;
+  const auto& e2 = g.e2;
+  const auto& e3 = g.e3;
+  const auto& xl = g.xl;
+  const auto& yl = g.yl;
+  const auto& A = g.A;
+  alignas(64) double V[4][3][W], Wg[4][3][W];
+  for (int l = 0; l < W; ++l)
+    for (int I = 0; I < 4; ++I) {
+      const std::size_t n = 3 * static_cast<std::size_t>(cn[4 * l + I]);
+      for (int i = 0; i < 3; ++i) {
+        V[I][i][l] = eng.v[n + static_cast<std::size_t>(i)];
+        Wg[I][i][l] = eng.w[n + static_cast<std::size_t>(i)];
+      }
+    }
+  alignas(64) double vl[4][3][W], wl[4][3][W], B1[4][W], B2[4][W];
+  for (int I = 0; I < 4; ++I)
+    for (int l = 0; l < W; ++l) {
       vl[I][0][l] = V[I][0][l] * e1[0][l] + V[I][1][l] * e1[1][l] + V[I][2][l] * e1[2][l];
       vl[I][1][l] = V[I][0][l] * e2[0][l] + V[I][1][l] * e2[1][l] + V[I][2][l] * e2[2][l];
       vl[I][2][l] = V[I][0][l] * e3[0][l] + V[I][1][l] * e3[1][l] + V[I][2][l] * e3[2][l];
@@ -90,11 +190,6 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
       wl[I][1][l] = Wg[I][0][l] * e2[0][l] + Wg[I][1][l] * e2[1][l] + Wg[I][2][l] * e2[2][l];
       wl[I][2][l] = Wg[I][0][l] * e3[0][l] + Wg[I][1][l] * e3[1][l] + Wg[I][2][l] * e3[2][l];
     }
-  alignas(64) double A[W], B1[4][W], B2[4][W];
-  for (int l = 0; l < W; ++l)
-    A[l] = 0.5 * ((xl[2][l] - xl[0][l]) * (yl[3][l] - yl[1][l]) - (xl[3][l] - xl[1][l]) * (yl[2][l] - yl[0][l]));
-  for (int l = 0; l < W; ++l) ok = ok && A[l] > 0.0;
-  if (!ok) return false;  // inverted or not finite: ShellUpdate reports it
   for (int l = 0; l < W; ++l) {
     const double i2a = 0.5 / A[l];
     B1[0][l] = (yl[1][l] - yl[3][l]) * i2a;
@@ -210,7 +305,8 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
   }
 
   // resultants → local nodal forces and moments
-  alignas(64) double Fl[4][3][W], Ml[4][2][W], c[W], hg_before[W], msf[W];
+  alignas(64) double Fl[4][3][W], Ml[4][2][W], c[W], step[W], hg_before[W], msf[W];
+  BatchStableStep(b, e0, g.X, g.n3, c, step);
   for (int I = 0; I < 4; ++I)
     for (int l = 0; l < W; ++l) {
       Fl[I][0][l] = A[l] * (B1[I][l] * nxx[l] + B2[I][l] * nxy[l]);
@@ -223,7 +319,6 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
     const std::size_t e = e0 + static_cast<std::size_t>(l);
     hg_before[l] = b.e_hg[e];
     msf[l] = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
-    c[l] = std::sqrt(mp.E / (mp.rho * msf[l] * (1.0 - mp.nu * mp.nu)));
   }
   if (b.hg.active()) {
     const double h[4] = {1, -1, 1, -1};
@@ -312,7 +407,7 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
     }
   // global forces and moments to the slots; internal energy as their work over the step
   double* out = &eng.slot[6 * static_cast<std::size_t>(b.slot0[e0])];  // the batch's slots are consecutive
-  alignas(64) double old[4][6][W], fm[4][6][W], wn[W], ls[W];
+  alignas(64) double old[4][6][W], fm[4][6][W], wn[W];
   for (int l = 0; l < W; ++l)
     for (int I = 0; I < 4; ++I)
       for (int j = 0; j < 6; ++j) old[I][j][l] = out[24 * l + 6 * I + j];
@@ -329,21 +424,12 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
   for (int l = 0; l < W; ++l)
     for (int I = 0; I < 4; ++I)
       for (int j = 0; j < 6; ++j) out[24 * l + 6 * I + j] = fm[I][j][l];
-  // stable step ℓ_s / c, ℓ_s = A / max side
-  for (int l = 0; l < W; ++l) ls[l] = 0.0;
-  for (int I = 0; I < 4; ++I)
-    for (int l = 0; l < W; ++l) {
-      const int J = (I + 1) % 4;
-      const double d0 = X[J][0][l] - X[I][0][l], d1 = X[J][1][l] - X[I][1][l], d2 = X[J][2][l] - X[I][2][l];
-      ls[l] = std::max(ls[l], d0 * d0 + d1 * d1 + d2 * d2);
-    }
-  for (int l = 0; l < W; ++l) ls[l] = 1.0 * A[l] / std::sqrt(ls[l]);
   for (int l = 0; l < W; ++l) {
     const std::size_t e = e0 + static_cast<std::size_t>(l);
     b.e_int[e] += dt * wn[l] - (b.e_hg[e] - hg_before[l]);
     b.vol[e] = A[l];
     status[l] = ElemStatus{};
-    status[l].dt = ls[l] / c[l];
+    status[l].dt = step[l];
     if (!std::isfinite(nxx[l] + nyy[l] + mxx[l] + Fl[0][0][l])) status[l].error = 2;
   }
   return true;

@@ -816,6 +816,7 @@ void VisitUndoable(Block& b, F&& f) {
 /// Allocates the twins (step rejection on; once, before the loop).
 void EnableUndo(Engine& eng) {
   eng.x_prev = eng.x;
+  if (eng.undo_precheck) return;  // nothing else changes before the decision
   eng.slot_prev = eng.slot;
   for (Block& b : eng.blocks) VisitUndoable(b, [](auto& cur, auto& prev) { prev = cur; });
 }
@@ -883,6 +884,75 @@ class ElementCarry {
   std::array<Array, 7> arrays_{};
   int n_{0};
 };
+
+/// Whether step rejection can decide before the pass (Engine::undo_precheck): every deformable
+/// block's stable step follows from the coordinates and masses alone (shells, beams, discretes;
+/// a hex's includes the bulk viscosity of the pass's strain rate).
+bool CanPrecheck(const Engine& eng) {
+  for (const Block& b : eng.blocks)
+    if (!b.rigid && b.kind == BlockKind::kHex) return false;
+  return true;
+}
+
+/// The stable limit at the current coordinates that the pass about to run will report, with
+/// ScaleMasses applied as the step after the pass will apply it (ms_target > 0: mass scaling
+/// every cycle) — without changing any state. The same arithmetic as the pass's ElemStatus::dt
+/// (the *StableStep functions), so the decision is the one the pass would lead to.
+double StableStepPass(const Engine& eng, double ms_target, double tssfac) {
+  double dt_min = 1e300;   // every element
+  double dt_keep = 1e300;  // elements that mass scaling leaves alone
+  double dt_ms = 1e300;    // the scaled ones, at their new step
+  bool any_scaled = false;
+  for (const Block& b : eng.blocks) {
+    if (b.rigid) continue;
+    const std::int64_t ne = static_cast<std::int64_t>(b.elem.size());
+    const bool scalable = ms_target > 0.0 && !b.dt_elem.empty();
+    const bool batch = eng.batched_shells && b.kind == BlockKind::kShell;
+    constexpr std::int64_t kChunk = 64;
+    const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
+    double bmin = 1e300, bkeep = 1e300, bms = 1e300;
+    int scaled = 0;
+#pragma omp parallel for schedule(static) reduction(min : bmin, bkeep, bms) reduction(max : scaled) if (ne > kMinParallel)
+    for (std::int64_t c = 0; c < nchunks; ++c) {
+      const std::int64_t e0 = c * kChunk, e1 = std::min(ne, e0 + kChunk);
+      double dts[kChunk];
+      std::int64_t e = e0;
+      if (batch)
+        for (; e + kShellLanes <= e1; e += kShellLanes)
+          if (!ShellStableStepBatch(eng, b, static_cast<std::size_t>(e), &dts[e - e0]))
+            for (int l = 0; l < kShellLanes; ++l) dts[e - e0 + l] = ShellStableStep(eng, b, static_cast<std::size_t>(e + l));
+      for (; e < e1; ++e) {
+        const std::size_t ue = static_cast<std::size_t>(e);
+        switch (b.kind) {
+          case BlockKind::kShell: dts[e - e0] = ShellStableStep(eng, b, ue); break;
+          case BlockKind::kBeam: dts[e - e0] = BeamStableStep(eng, b, ue); break;
+          case BlockKind::kDiscrete: dts[e - e0] = DiscreteStableStep(eng, b, ue); break;
+          case BlockKind::kHex: dts[e - e0] = 0.0; break;  // not reached (CanPrecheck)
+        }
+      }
+      for (std::int64_t k = 0; k < e1 - e0; ++k) {
+        const double dte = dts[k];
+        bmin = std::min(bmin, dte);
+        if (!scalable || !(tssfac * dte < ms_target)) {
+          bkeep = std::min(bkeep, dte);
+          continue;
+        }
+        // ScaleMasses for shells and beams: Δt_e √fac
+        double fac = (ms_target / (tssfac * dte)) * (ms_target / (tssfac * dte));
+        fac *= 1.0 + 1e-9;
+        bms = std::min(bms, dte * std::sqrt(fac));
+        scaled = 1;
+      }
+    }
+    dt_min = std::min(dt_min, bmin);
+    dt_keep = std::min(dt_keep, bkeep);
+    dt_ms = std::min(dt_ms, bms);
+    any_scaled = any_scaled || scaled != 0;
+  }
+  // ScaleMasses leaves everything alone when the smallest step already meets the target
+  if (ms_target <= 0.0 || !any_scaled || tssfac * dt_min >= ms_target) return dt_min;
+  return std::min(dt_keep, dt_ms);
+}
 
 /// Element pass: every element's internal force and stable step, then the gather to nodes.
 /// `undoable`: the state at t_n stays in the twins (SwapUndoable undoes the pass).
@@ -955,6 +1025,7 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
       r.elem = ue;
     }
     r.dt_crit = std::min(r.dt_crit, dtmin);
+    b.dt_min = dtmin;
   }
   const std::int64_t nn = static_cast<std::int64_t>(eng.nn);
   const double* slot = eng.slot.data();
@@ -991,7 +1062,10 @@ double ScaleMasses(Engine& eng, double target, double tssfac, double dt_crit) {
   if (tssfac * dt_crit >= target) return dt_crit;
   double dt_new = 1e300;
   for (Block& b : eng.blocks) {
-    if (b.dt_elem.empty()) continue;
+    if (b.dt_elem.empty()) {  // not scaled (discretes): its limit stands
+      if (!b.rigid) dt_new = std::min(dt_new, b.dt_min);
+      continue;
+    }
     for (std::size_t e = 0; e < b.elem.size(); ++e) {
       const double dte = b.dt_elem[e];
       if (!(tssfac * dte < target)) {
@@ -1261,7 +1335,7 @@ void SaveSnapshot(const Engine& eng, Snapshot& s) {
 /// state, copies the rest from the snapshot. v, a and the external forces were not changed yet.
 void UndoStep(Engine& eng, const Snapshot& s) {
   eng.x.swap(eng.x_prev);
-  SwapUndoable(eng);
+  if (!eng.undo_precheck) SwapUndoable(eng);
   std::size_t k0 = 0;
   for (RigidBody& rb : eng.bodies) {
     std::copy_n(s.bodies.begin() + static_cast<std::ptrdiff_t>(k0), rb.state.size(), rb.state.begin());
@@ -1490,6 +1564,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
   Engine eng;
   Setup(eng, m);
   eng.batched_shells = o.batched_shells;
+  eng.undo_precheck = o.step_rejection && o.step_rejection_precheck && CanPrecheck(eng);
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
   res.summary.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
@@ -1822,14 +1897,21 @@ RunResult Run(const Model& m, const RunOptions& o) {
       eng.w_ext += 0.5 * dt * ExternalPower(eng);
       eng.t += dt;
       ++eng.cycle;
-      pr = ElementPass(eng, dt, undo);
-      if (ms_every_cycle && pr.error == 0) pr.dt_crit = ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit);
-      if (undo && pr.error == 0 && pr.dt_crit < dt * (1.0 - 1e-12) && retries < 3) {
+      // Step rejection decided before the pass where the stable steps need no pass
+      // (undo_precheck): nothing but x and the snapshot's values changed yet.
+      double dt_limit = 1e300;
+      if (undo && eng.undo_precheck) dt_limit = StableStepPass(eng, ms_every_cycle ? ms_target : 0.0, ct.tssfac);
+      if (!(undo && eng.undo_precheck && dt_limit < dt * (1.0 - 1e-12) && retries < 3)) {
+        pr = ElementPass(eng, dt, undo && !eng.undo_precheck);
+        if (ms_every_cycle && pr.error == 0) pr.dt_crit = ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit);
+        if (!eng.undo_precheck) dt_limit = pr.error == 0 ? pr.dt_crit : 1e300;
+      }
+      if (undo && dt_limit < dt * (1.0 - 1e-12) && retries < 3) {
         // The stable limit at the end of the step is below the step just taken: go back to
         // t_n and retake the step with Δt = TSSFAC·Δt_crit, re-centring v_{n+½} on it (a_n:
         // the accelerations and external forces are not updated before this check).
         UndoStep(eng, snap);
-        const double dt_retry = ct.tssfac * pr.dt_crit;
+        const double dt_retry = ct.tssfac * dt_limit;
         const double corr = 0.5 * (dt_retry - dt);
         for (std::size_t i = 0; i < 3 * eng.nn; ++i) {
           eng.v[i] += corr * eng.a[i];

@@ -43,9 +43,14 @@ struct RunOptions {
   double energy_ratio_tolerance{0.5};
   bool write_states{true};         ///< VTU/PVD states at OutputRequests::states_dt (and the last state)
   /// Step rejection: when the stable limit computed at the end of a step is below the step just
-  /// taken, go back and retake it with TSSFAC × the new limit (costs a copy of the state per
-  /// cycle; see docs/fe.md for the measured overhead).
+  /// taken, go back and retake it with TSSFAC × the new limit (see docs/fe.md for the measured
+  /// overhead).
   bool step_rejection{true};
+  /// How: models without hexes decide from the elements' stable steps before the element pass
+  /// (their steps need only coordinates and masses), so nothing but x must be kept; models with
+  /// hexes (whose step includes the bulk viscosity of the pass) keep the element state at t_n in
+  /// twin arrays. false: twins for every model (the same results; for comparisons).
+  bool step_rejection_precheck{true};
   /// Shells through the batched SIMD kernel (8 elements per call; the same results bit for bit
   /// as the one-element kernel, which `false` selects: for comparisons and benchmarks).
   bool batched_shells{true};

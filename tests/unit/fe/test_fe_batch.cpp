@@ -1,5 +1,6 @@
-// The batched shell kernel (shell_batch.cpp) against the one-element kernel: whole runs must be
-// identical bit for bit — energies, histories, final positions, stresses, strains, thicknesses.
+// Two ways to the same bits: the batched shell kernel (shell_batch.cpp) against the one-element
+// kernel, and step rejection decided before the pass against twin arrays — whole runs must be
+// identical bit for bit (energies, histories, final positions, stresses, strains, thicknesses).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -64,8 +65,55 @@ Model BatchModel(bool mass_scaling) {
   return m;
 }
 
-RunResult RunIt(const Model& m, bool batched, int threads) {
+/// A 6 × 6 plate (material 19) with a line of beams across it and a stiff spring on a diagonal;
+/// the centre node is shot in its plane at 1500 m/s, so its elements shrink by more than the 10 %
+/// margin of TSSFAC within a step and steps are rejected.
+Model RejectionModel() {
+  Model m;
+  const Index lc = mesh::AddTable41Curve(m);
+  const Index steel = mesh::AddMaterial(m, mesh::Mat19Steel(lc));
+  const Index plate = mesh::AddPart(m, mesh::AddSection(m, mesh::ShellSection(0.002, 5)), steel);
+  const Index beams = mesh::AddPart(m, mesh::AddSection(m, mesh::BoxBeamSection(0.02, 0.002, 4)),
+                                    mesh::AddMaterial(m, mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9)));
+  Material spring;
+  spring.type = MaterialType::kSpringElastic;
+  spring.stiffness = 2e6;
+  const Index springs = mesh::AddPart(m, mesh::AddSection(m, mesh::DiscreteSection()), mesh::AddMaterial(m, spring));
+  const Index n0 = mesh::AddShellPlate(m, plate, 6, 6, 0.06, 0.06);
+  const auto id = [&](int i, int j) { return n0 + i + 7 * j; };
+  for (int i = 0; i < 6; ++i) {
+    BeamElement be;
+    be.id = i + 1;
+    be.part = beams;
+    be.n = {id(i, 2), id(i + 1, 2), kNone};
+    m.beams.push_back(be);
+  }
+  DiscreteElement d;
+  d.id = 1;
+  d.part = springs;
+  d.n1 = id(1, 4);
+  d.n2 = id(4, 5);
+  m.discretes.push_back(d);
+  Spc edge;
+  edge.dof = {true, true, true, false, false, false};
+  for (int j = 0; j <= 6; ++j)
+    for (int i = 0; i <= 6; ++i)
+      if (i == 0 || j == 0 || i == 6 || j == 6) edge.nodes.push_back(id(i, j));
+  m.spcs.push_back(edge);
+  InitialVelocity shot;
+  shot.nodes = {id(3, 3)};
+  shot.velocity = {1500.0, 300.0, 50.0};
+  m.initial_velocities.push_back(shot);
+  m.controls.end_time = 8e-6;
+  m.output.glstat_dt = 1e-6;
+  m.output.nodout_dt = 1e-6;
+  m.output.history_nodes = {id(3, 3), id(2, 2)};
+  return m;
+}
+
+RunResult RunIt(const Model& m, bool batched, int threads, bool precheck = true) {
   RunOptions o;
+  o.step_rejection_precheck = precheck;
   o.batched_shells = batched;
   o.threads = threads;
   o.progress = 0;
@@ -79,7 +127,46 @@ void RequireSameBits(const std::vector<T>& a, const std::vector<T>& b) {
   for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(std::memcmp(&a[i], &b[i], sizeof(T)) == 0);
 }
 
+template <class T>
+void RequireSameBits(const std::vector<T>& a, const std::vector<T>& b);
+
+void RequireSameRun(const RunResult& s, const RunResult& v) {
+  REQUIRE(v.summary.cycles == s.summary.cycles);
+  REQUIRE(v.summary.steps_rejected == s.summary.steps_rejected);
+  for (std::size_t c = 0; c < s.energies.ColumnData().size(); ++c)
+    RequireSameBits(*s.energies.ColumnData()[c], *v.energies.ColumnData()[c]);
+  for (std::size_t c = 0; c < s.nodes.ColumnData().size(); ++c)
+    RequireSameBits(*s.nodes.ColumnData()[c], *v.nodes.ColumnData()[c]);
+  for (std::size_t c = 0; c < s.parts.ColumnData().size(); ++c)
+    RequireSameBits(*s.parts.ColumnData()[c], *v.parts.ColumnData()[c]);
+  RequireSameBits(s.final_state.displacement, v.final_state.displacement);
+  RequireSameBits(s.final_state.velocity, v.final_state.velocity);
+  RequireSameBits(s.final_state.shell_stress, v.final_state.shell_stress);
+  RequireSameBits(s.final_state.shell_plastic_strain, v.final_state.shell_plastic_strain);
+  RequireSameBits(s.final_state.shell_thickness, v.final_state.shell_thickness);
+  RequireSameBits(s.final_state.beam_axial_force, v.final_state.beam_axial_force);
+}
+
 }  // namespace
+
+TEST_CASE("step rejection decided before the pass = step rejection with twin arrays, bit for bit",
+          "[fe][unit]") {
+  // The pre-pass (StableStepPass) computes each element's step with the pass's own arithmetic,
+  // so it must reject exactly the steps that the pass-then-undo scheme rejects, and leave
+  // everything else the same: shells (batched and not), beams, a discrete spring.
+  const Model m = RejectionModel();
+  for (const bool batched : {true, false})
+    for (const int threads : {1, 2}) {
+      INFO("batched " << batched << ", threads " << threads);
+      const RunResult twins = RunIt(m, batched, threads, false);
+      const RunResult pre = RunIt(m, batched, threads, true);
+      INFO(twins.summary.message);
+      REQUIRE(twins.summary.normal());
+      CHECK(twins.summary.steps_rejected >= 3);
+      CHECK(pre.summary.bytes_state < twins.summary.bytes_state);  // no element twins
+      RequireSameRun(twins, pre);
+    }
+}
 
 TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, triangles, both hourglass forms)",
           "[fe][unit]") {
@@ -90,7 +177,6 @@ TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, trian
       const RunResult s = RunIt(m, false, threads);
       const RunResult v = RunIt(m, true, threads);
       REQUIRE(s.summary.normal());
-      REQUIRE(v.summary.cycles == s.summary.cycles);
       // the run must exercise the hand-back paths: points that yield (scalar return inside the
       // batch), hourglass energy of both parts, mass added (ms)
       double ep_max = 0.0;
@@ -98,17 +184,7 @@ TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, trian
       CHECK(ep_max > 1e-3);
       CHECK(s.summary.hourglass_energy_final > 0.0);
       if (ms) CHECK(s.summary.added_mass > 0.0);
-      for (std::size_t c = 0; c < s.energies.ColumnData().size(); ++c)
-        RequireSameBits(*s.energies.ColumnData()[c], *v.energies.ColumnData()[c]);
-      for (std::size_t c = 0; c < s.nodes.ColumnData().size(); ++c)
-        RequireSameBits(*s.nodes.ColumnData()[c], *v.nodes.ColumnData()[c]);
-      for (std::size_t c = 0; c < s.parts.ColumnData().size(); ++c)
-        RequireSameBits(*s.parts.ColumnData()[c], *v.parts.ColumnData()[c]);
-      RequireSameBits(s.final_state.displacement, v.final_state.displacement);
-      RequireSameBits(s.final_state.velocity, v.final_state.velocity);
-      RequireSameBits(s.final_state.shell_stress, v.final_state.shell_stress);
-      RequireSameBits(s.final_state.shell_plastic_strain, v.final_state.shell_plastic_strain);
-      RequireSameBits(s.final_state.shell_thickness, v.final_state.shell_thickness);
+      RequireSameRun(s, v);
     }
   }
 }
