@@ -1,13 +1,14 @@
 // FE engine benchmark (not a test): time per element-cycle of the explicit loop for
-//  - Belytschko–Tsay shells, material 19 (Table 4.1 rate curve), 5 through-thickness points;
+//  - Belytschko–Tsay shells, material 19 (Table 4.1 rate curve), 5 through-thickness points,
+//    elastic (shell) and cycling through yield (shellp);
 //  - one-point hexes (Flanagan–Belytschko), material 24;
 // on square meshes from 10³ to 10⁶ elements, 1 and 2 threads, plus bytes of engine state per
 // element. Usage (see docs/fe.md):
-//   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej][,scalar][,twins] [kinds=shell,hex]
+//   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej][,scalar][,twins] [kinds=shell,shellp,hex]
 // (norej: RunOptions::step_rejection = false, to measure the cost of keeping the step undoable;
 // scalar: RunOptions::batched_shells = false, the one-element shell kernel instead of the batched one;
 // twins: RunOptions::step_rejection_precheck = false, twin arrays for step rejection in every model;
-// kinds: run only the shell or only the hex meshes)
+// kinds: a comma list of shell, shellp, hex)
 // Prints one CSV line per run: kind,elements,threads,cycles,ns_per_element_cycle (wall clock),
 // cpu_ns_per_element_cycle (process CPU time / threads: less sensitive to a shared machine's
 // load for one thread), bytes_per_element
@@ -23,7 +24,11 @@ using namespace underride::fe;
 
 namespace {
 
-Model ShellModel(int n) {
+/// `plastic`: a velocity of 200 m/s in a pattern 4 elements long, so that the points go through
+/// yield within a few cycles and keep cycling through it (the plastic return, not the elastic
+/// exit, is what is timed); otherwise 20 m/s in the plate's first mode (elastic at these run
+/// lengths: every point takes the elastic exit).
+Model ShellModel(int n, bool plastic = false) {
   Model m;
   const Index lc = mesh::AddTable41Curve(m);
   const Index mat = mesh::AddMaterial(m, mesh::Mat19Steel(lc));
@@ -36,7 +41,8 @@ Model ShellModel(int n) {
     const auto& x = m.nodes[i].x;
     InitialVelocity v;
     v.nodes = {static_cast<Index>(i)};
-    v.velocity = {0.0, 0.0, 20.0 * std::sin(3.14159 * x[0] / L) * std::sin(3.14159 * x[1] / L)};
+    const double k = plastic ? 2.0 * 3.14159 / 0.04 : 3.14159 / L;  // 0.04 m = 4 elements
+    v.velocity = {0.0, 0.0, (plastic ? 200.0 : 20.0) * std::sin(k * x[0]) * std::sin(k * x[1])};
     m.initial_velocities.push_back(v);
   }
   Spc edge;
@@ -80,10 +86,11 @@ int main(int argc, char** argv) {
   const bool rejection = mode.find("norej") == std::string::npos;
   const bool batched = mode.find("scalar") == std::string::npos;
   const bool precheck = mode.find("twins") == std::string::npos;
-  const std::string kinds = argc > 5 ? argv[5] : "shell,hex";
+  const std::string kinds = argc > 5 ? argv[5] : "shell,shellp,hex";  // shellp: the plastic shell case
   std::printf("kind,elements,threads,cycles,ns_per_element_cycle,cpu_ns_per_element_cycle,bytes_per_element\n");
-  for (const char* kind : {"shell_mat19_nip5", "hex_mat24"}) {
-    if (kinds.find(std::string(kind).substr(0, std::string(kind).find('_'))) == std::string::npos) continue;
+  for (const char* kind : {"shell_mat19_nip5", "shellp_mat19_nip5_plastic", "hex_mat24"}) {
+    const std::string name = std::string(kind).substr(0, std::string(kind).find('_'));
+    if (("," + kinds + ",").find("," + name + ",") == std::string::npos) continue;
     for (double target : {1e3, 1e4, 1e5, 1e6}) {
       if (target > max_el * 1.0001) break;
       Model m;
@@ -92,7 +99,7 @@ int main(int argc, char** argv) {
         m = HexModel(n, 10);
       } else {
         const int n = static_cast<int>(std::lround(std::sqrt(target)));
-        m = ShellModel(n);
+        m = ShellModel(n, std::string(kind).rfind("shellp", 0) == 0);
       }
       const double ne = static_cast<double>(m.num_elements());
       for (int threads : {1, 2}) {
