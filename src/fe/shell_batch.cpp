@@ -120,6 +120,165 @@ struct BatchFrame {
   for (int l = 0; l < W; ++l) dt[l] = 1.0 * (0.5 * n3[l]) / std::sqrt(ls[l]) / c[l];
 }
 
+/// Whether the material's yielding points can take PlaneReturnBatch: UpdateStress3D's closed
+/// form (yield stress linear in ε̄ᵖ at the step's rate: 003 with β = 1, 019 without LC2/LC3, 024
+/// with SIGY/ETAN; VP = 0) and no back stress.
+bool ClosedFormReturn(const MatParams& p) {
+  return p.plastic() && !(p.vp > 0.5) && !p.lc_E_rate && !p.lc_Et_rate && !p.lc_stress && p.lc_rate_scale == nullptr &&
+         !p.kinematic();
+}
+
+/// EvalCurve on the lanes (the same arithmetic: the segment index is the count of abscissae ≤ x,
+/// which is std::upper_bound's position in a sorted curve).
+[[gnu::always_inline]] inline void EvalCurveLanes(const Curve& c, const double (&x)[W], double (&y)[W]) {
+  const std::size_t n = c.x.size();
+  if (n < 2) {
+    for (int l = 0; l < W; ++l) y[l] = n == 0 ? 0.0 : c.y[0];
+    return;
+  }
+  const double* cx = c.x.data();
+  const double* cy = c.y.data();
+  const bool linear = c.extrapolate != Curve::Extrapolation::kConstant;
+  const double s_lo = (cy[1] - cy[0]) / (cx[1] - cx[0]);
+  const double s_hi = (cy[n - 1] - cy[n - 2]) / (cx[n - 1] - cx[n - 2]);
+  alignas(64) int cnt[W];
+  for (int l = 0; l < W; ++l) cnt[l] = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    for (int l = 0; l < W; ++l) cnt[l] += static_cast<int>(cx[k] <= x[l]);
+  for (int l = 0; l < W; ++l) {
+    const std::size_t i = static_cast<std::size_t>(std::clamp(cnt[l], 1, static_cast<int>(n) - 1));
+    const double w = (x[l] - cx[i - 1]) / (cx[i] - cx[i - 1]);
+    const double mid = cy[i - 1] + w * (cy[i] - cy[i - 1]);
+    const double lo = linear ? cy[0] + s_lo * (x[l] - cx[0]) : cy[0];
+    const double hi = linear ? cy[n - 1] + s_hi * (x[l] - cx[n - 1]) : cy[n - 1];
+    y[l] = x[l] <= cx[0] ? lo : (x[l] >= cx[n - 1] ? hi : mid);
+  }
+}
+
+/// UpdateStressPlane for the lanes with full[l], on SIMD lanes: every lane runs the scalar
+/// function's sequence — the 3-D update at the elastic guess of Δε_zz, the tolerance from it,
+/// then secant steps from x₁ = x₀ − r₀/M until |σ_zz| ≤ tol or 20 steps — with UpdateStress3D's
+/// closed-form return, the yield stress (a curve lookup) lane by lane; lanes that have converged
+/// keep their state while the others iterate. `de[2]` holds the elastic guess on entry and the
+/// converged Δε_zz on exit; `s` and the point states receive the result.
+[[gnu::always_inline]] inline void PlaneReturnBatch(const MatParams& p, PointState* pts, int nip, std::size_t uk,
+                                                    const int* full, double (&de)[6][W], double (&s)[6][W],
+                                                    double dt) {
+  const double lam = p.lambda, M = p.M(), G = p.G, g3 = 3.0 * G;
+  const bool rate_curve = p.type == MaterialType::kStrainRatePlasticity;  // no LC2/LC3 (ClosedFormReturn)
+  alignas(64) double s0[6][W], ep0[W], cs[6][W], cep[W], crate[W], res[6][W], rep[W], rrate[W], xe[W];
+  alignas(64) double x0[W], x1[W], r0[W], tol[W], sy[W], H[W], q[W], xi[6][W];
+  alignas(64) int done[W], el[W];
+  for (int l = 0; l < W; ++l) {
+    const PointState& ps = pts[static_cast<std::size_t>(l * nip) + uk];
+    for (int j = 0; j < 6; ++j) s0[j][l] = ps.s[j];
+    ep0[l] = ps.eps_p;
+    done[l] = full[l] ? 0 : 1;
+  }
+  // UpdateStress3D at Δε_zz = x (the closed-form path), from the state at t_n
+  // (always_inline: a lambda is not cloned with its function, so an outlined one would run in
+  // the baseline ISA)
+  const auto eval = [&](const double (&x)[W]) __attribute__((always_inline)) {
+    for (int l = 0; l < W; ++l) {
+      const double tr = de[0][l] + de[1][l] + x[l];
+      const double dd = de[0][l] * de[0][l] + de[1][l] * de[1][l] + x[l] * x[l] +
+                        2.0 * (de[3][l] * de[3][l] + de[4][l] * de[4][l] + de[5][l] * de[5][l]);
+      crate[l] = std::sqrt(2.0 / 3.0 * dd) / dt;
+      const double lt = lam * tr;
+      cs[0][l] = s0[0][l] + (lt + 2.0 * G * de[0][l]);
+      cs[1][l] = s0[1][l] + (lt + 2.0 * G * de[1][l]);
+      cs[2][l] = s0[2][l] + (lt + 2.0 * G * x[l]);
+      cs[3][l] = s0[3][l] + 2.0 * G * de[3][l];
+      cs[4][l] = s0[4][l] + 2.0 * G * de[4][l];
+      cs[5][l] = s0[5][l] + 2.0 * G * de[5][l];
+      const double mean = (cs[0][l] + cs[1][l] + cs[2][l]) / 3.0;
+      xi[0][l] = cs[0][l] - mean;
+      xi[1][l] = cs[1][l] - mean;
+      xi[2][l] = cs[2][l] - mean;
+      xi[3][l] = cs[3][l];
+      xi[4][l] = cs[4][l];
+      xi[5][l] = cs[5][l];
+      const double j2x2 = xi[0][l] * xi[0][l] + xi[1][l] * xi[1][l] + xi[2][l] * xi[2][l] +
+                          2.0 * (xi[3][l] * xi[3][l] + xi[4][l] * xi[4][l] + xi[5][l] * xi[5][l]);
+      q[l] = std::sqrt(1.5 * j2x2);
+      el[l] = static_cast<int>(1.5 * j2x2 < p.yield_floor_sq) | static_cast<int>(q[l] < p.yield_floor);
+    }
+    if (rate_curve) {  // 019 with LC1 alone: σ_y = LC1(ε̄̇) + E_p ε̄ᵖ, H = E_p
+      EvalCurveLanes(*p.lc_yield_rate, crate, sy);
+      for (int l = 0; l < W; ++l) {
+        sy[l] = sy[l] + p.Ep * ep0[l];
+        H[l] = p.Ep;
+      }
+    } else {
+      for (int l = 0; l < W; ++l) {  // the yield stress and hardening slope at the lane's rate
+        if (el[l] || done[l]) {
+          sy[l] = 0.0;
+          H[l] = 0.0;
+          continue;
+        }
+        sy[l] = YieldStress(p, ep0[l], crate[l]);
+        if (p.type == MaterialType::kPlasticKinematic) H[l] = CowperSymonds(crate[l], p.cs_c, p.cs_p) * p.beta * p.Ep;
+        else if (p.type == MaterialType::kStrainRatePlasticity) H[l] = p.Ep;
+        else H[l] = CowperSymonds(crate[l], p.cs_c, p.cs_p) * p.Ep;
+      }
+    }
+    for (int l = 0; l < W; ++l) {
+      const bool yields = !el[l] && !(q[l] <= sy[l]);
+      const double dp = (q[l] - sy[l]) / (g3 + H[l]);
+      const double factor = 3.0 * G * dp / q[l];
+      for (int j = 0; j < 6; ++j) cs[j][l] = yields ? cs[j][l] - factor * xi[j][l] : cs[j][l];
+      cep[l] = yields ? ep0[l] + dp : ep0[l];
+    }
+  };
+  const auto keep = [&](const double (&x)[W]) __attribute__((always_inline)) {  // the lanes still iterating take this evaluation
+    for (int l = 0; l < W; ++l) {
+      if (done[l]) continue;
+      for (int j = 0; j < 6; ++j) res[j][l] = cs[j][l];
+      rep[l] = cep[l];
+      rrate[l] = crate[l];
+      xe[l] = x[l];
+    }
+  };
+  for (int l = 0; l < W; ++l) x0[l] = de[2][l];
+  eval(x0);
+  keep(x0);
+  for (int l = 0; l < W; ++l) {
+    tol[l] = 1e-9 * (std::abs(cs[0][l]) + std::abs(cs[1][l]) + std::abs(cs[3][l]) + 1e-30);
+    r0[l] = cs[2][l];
+    if (std::abs(r0[l]) <= tol[l]) done[l] = 1;
+    x1[l] = x0[l] - r0[l] / M;
+  }
+  for (int it = 0; it < 20; ++it) {
+    bool all = true;
+    for (int l = 0; l < W; ++l) all = all && done[l];
+    if (all) break;
+    eval(x1);
+    keep(x1);
+    for (int l = 0; l < W; ++l) {
+      if (done[l]) continue;
+      const double r1 = cs[2][l];
+      if (std::abs(r1) <= tol[l]) {
+        done[l] = 1;
+        continue;
+      }
+      const double slope = (r1 - r0[l]) / (x1[l] - x0[l]);
+      const double x2 = (slope != 0.0 && std::isfinite(slope)) ? x1[l] - r1 / slope : x1[l] - r1 / M;
+      x0[l] = x1[l];
+      r0[l] = r1;
+      x1[l] = x2;
+    }
+  }
+  for (int l = 0; l < W; ++l) {
+    if (!full[l]) continue;
+    PointState& ps = pts[static_cast<std::size_t>(l * nip) + uk];
+    res[2][l] = 0.0;
+    for (int j = 0; j < 6; ++j) ps.s[j] = s[j][l] = res[j][l];
+    ps.eps_p = rep[l];
+    ps.rate = rrate[l];
+    de[2][l] = xe[l];
+  }
+}
+
 bool HasTriangle(const Index* cn) {
   for (int l = 0; l < W; ++l)
     if (cn[4 * l + 3] == cn[4 * l + 2]) return true;
@@ -220,6 +379,7 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
   // through-thickness points
   const MatParams& mp = b.mat;
   const bool plastic = mp.plastic();
+  const bool vector_return = ClosedFormReturn(mp);
   const double lam = mp.lambda, M = mp.M(), G = mp.G, floor_sq = mp.yield_floor_sq;
   const int nip = b.nip;
   const double* gz = b.gauss_z.data();
@@ -278,8 +438,15 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
     } else {
       for (int l = 0; l < W; ++l) full[l] = 0;
     }
+    bool any_full = false;
+    for (int l = 0; l < W; ++l) any_full = any_full || full[l] != 0;
+    if (any_full && vector_return) {  // the closed-form return on the lanes, then the rest below
+      PlaneReturnBatch(mp, pts, nip, uk, full, de, s, dt);
+      for (int l = 0; l < W; ++l) full[l] = -full[l];  // −1: done
+    }
     for (int l = 0; l < W; ++l) {
       PointState& ps = pts[static_cast<std::size_t>(l * nip) + uk];
+      if (full[l] < 0) continue;
       if (full[l]) {  // may yield: the scalar return from the state at t_n
         double d[6] = {de[0][l], de[1][l], 0.0, de[3][l], de[4][l], de[5][l]};
         UpdateStressPlane(mp, ps, nullptr, d, dt);

@@ -15,10 +15,12 @@ using namespace underride::fe;
 
 namespace {
 
-/// Two distorted, warped plates with every kind of element the batch sees and hands back:
+/// Three distorted, warped plates with every kind of element the batch sees and hands back:
 /// part 1 material 19 (Table 4.1 rate curve) with stiffness hourglass control (IHQ 4), 7 × 9
 /// elements (not a multiple of the 8 lanes), three of them triangles; part 2 piecewise-linear
-/// plasticity with viscous hourglass control (IHQ 1), 5 × 5. Edges held, a fast sinusoidal
+/// plasticity with viscous hourglass control (IHQ 1), 5 × 5; part 3 material 003 with
+/// Cowper–Symonds rate scaling, 4 × 4 (the lanes' yield stress: LC1 on the lanes for 019, one
+/// lane at a time for the others). Edges held, a fast sinusoidal
 /// initial velocity plus noise: the points yield within a few hundred cycles.
 Model BatchModel(bool mass_scaling) {
   Model m;
@@ -27,10 +29,18 @@ Model BatchModel(bool mass_scaling) {
   const Index p1 = mesh::AddPart(m, sec, mesh::AddMaterial(m, mesh::Mat19Steel(lc)), mesh::AddHourglass(m, 4, 0.1));
   const Index p2 = mesh::AddPart(m, sec, mesh::AddMaterial(m, mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9)),
                                  mesh::AddHourglass(m, 1, 0.1));
+  Material pk = mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9);  // 003, isotropic, Cowper–Symonds
+  pk.type = MaterialType::kPlasticKinematic;
+  pk.beta = 1.0;
+  pk.cs_c = 40.0;
+  pk.cs_p = 5.0;
+  const Index p3 = mesh::AddPart(m, sec, mesh::AddMaterial(m, pk), mesh::AddHourglass(m, 4, 0.05));
   const Index a0 = mesh::AddShellPlate(m, p1, 7, 9, 0.07, 0.09);
   const std::size_t nshell1 = m.shells.size();
   const Index b0 = mesh::AddShellPlate(m, p2, 5, 5, 0.05, 0.05);
   for (std::size_t i = static_cast<std::size_t>(b0); i < m.nodes.size(); ++i) m.nodes[i].x[0] += 0.1;
+  const Index c0 = mesh::AddShellPlate(m, p3, 4, 4, 0.04, 0.04);
+  for (std::size_t i = static_cast<std::size_t>(c0); i < m.nodes.size(); ++i) m.nodes[i].x[1] += 0.1;
   for (const std::size_t k : {std::size_t{10}, std::size_t{24}, std::size_t{40}}) m.shells[k].n[3] = m.shells[k].n[2];
   REQUIRE(nshell1 == 63);
   std::mt19937 rng(11);
@@ -49,6 +59,7 @@ Model BatchModel(bool mass_scaling) {
   };
   add_edges(a0, 7, 9);
   add_edges(b0, 5, 5);
+  add_edges(c0, 4, 4);
   m.spcs.push_back(edge);
   for (std::size_t i = 0; i < m.nodes.size(); ++i) {
     InitialVelocity v;
@@ -182,6 +193,10 @@ TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, trian
       double ep_max = 0.0;
       for (const double ep : s.final_state.shell_plastic_strain) ep_max = std::max(ep_max, ep);
       CHECK(ep_max > 1e-3);
+      double ep_003 = 0.0;  // part 3: the last 16 shells
+      for (std::size_t k = s.final_state.shell_plastic_strain.size() - 16; k < s.final_state.shell_plastic_strain.size(); ++k)
+        ep_003 = std::max(ep_003, s.final_state.shell_plastic_strain[k]);
+      CHECK(ep_003 > 1e-4);
       CHECK(s.summary.hourglass_energy_final > 0.0);
       if (ms) CHECK(s.summary.added_mass > 0.0);
       RequireSameRun(s, v);
