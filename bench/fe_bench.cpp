@@ -6,7 +6,7 @@
 // element. Usage (see docs/fe.md):
 //   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej][,scalar][,twins] [kinds=shell,shellp,hex]
 // (norej: RunOptions::step_rejection = false, to measure the cost of keeping the step undoable;
-// scalar: RunOptions::batched_shells = false, the one-element shell kernel instead of the batched one;
+// scalar: RunOptions::batched_kernels = false, the one-element shell kernel instead of the batched one;
 // twins: RunOptions::step_rejection_precheck = false, twin arrays for step rejection in every model;
 // kinds: a comma list of shell, shellp, hex)
 // Prints one CSV line per run: kind,elements,threads,cycles,ns_per_element_cycle (wall clock),
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
         if (thr.find(std::to_string(threads)) == std::string::npos) continue;
         RunOptions o;
         o.step_rejection = rejection;
-        o.batched_shells = batched;
+        o.batched_kernels = batched;
         o.step_rejection_precheck = precheck;
         o.threads = threads;
         o.progress = 0;

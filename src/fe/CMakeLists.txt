@@ -1,10 +1,10 @@
-underride_add_module(fe SOURCES model.cpp materials.cpp kernels.cpp shell_batch.cpp output.cpp solver.cpp
+underride_add_module(fe SOURCES model.cpp materials.cpp kernels.cpp shell_batch.cpp hex_batch.cpp output.cpp solver.cpp
   DEPS underride_common)
 target_include_directories(underride_fe PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-# The batched shell kernel must match the scalar one bit for bit: no contraction into fused
+# The batched shell and hex kernels must match the scalar ones bit for bit: no contraction into fused
 # multiply-adds in either (a build for a CPU with FMA would contract them differently), and no
 # errno from sqrt, so that the lane loops vectorise.
-set_source_files_properties(kernels.cpp shell_batch.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+set_source_files_properties(kernels.cpp shell_batch.cpp hex_batch.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 if(UNDERRIDE_OPENMP AND OpenMP_CXX_FOUND)
   target_link_libraries(underride_fe PUBLIC OpenMP::OpenMP_CXX)
 endif()

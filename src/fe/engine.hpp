@@ -135,7 +135,7 @@ struct Engine {
   // per-node part (for matsum), first part that uses the node
   std::vector<Index> node_part;
   std::vector<std::uint8_t> rigid_node;  ///< 1 for nodes of rigid bodies (empty: none)
-  bool batched_shells{true};             ///< RunOptions::batched_shells
+  bool batched_kernels{true};             ///< RunOptions::batched_kernels
   /// Step rejection decides from the stable steps alone before the pass (StableStepPass), so
   /// that the pass updates in place and only x has a twin; false: every undoable array has one.
   bool undo_precheck{false};

@@ -8,11 +8,6 @@
 namespace underride::fe::detail {
 namespace {
 
-constexpr double kXi[8] = {-1, 1, 1, -1, -1, 1, 1, -1};
-constexpr double kEta[8] = {-1, -1, 1, 1, -1, -1, 1, 1};
-constexpr double kZeta[8] = {-1, -1, -1, -1, 1, 1, 1, 1};
-constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                              {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
 
 inline void Cross(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -81,6 +76,11 @@ inline double FbComponent(const double* y, const double* z, const int* p) {
 }
 
 }  // namespace
+
+const int (&HexNodePerms())[8][8] {
+  static const HexPerms perms;
+  return perms.p;
+}
 
 double HexVolumeGradient(const double X[8][3], double B[8][3]) {
   static const HexPerms perms;
@@ -224,13 +224,7 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
   }
   // Flanagan–Belytschko hourglass
   if (b.hg.active()) {
-    double Gam[4][8];
-    for (int I = 0; I < 8; ++I) {
-      Gam[0][I] = kEta[I] * kZeta[I];
-      Gam[1][I] = kZeta[I] * kXi[I];
-      Gam[2][I] = kXi[I] * kEta[I];
-      Gam[3][I] = kXi[I] * kEta[I] * kZeta[I];
-    }
+    const auto& Gam = kHexGamma;
     double gam[4][8];
     for (int al = 0; al < 4; ++al) {
       double xg[3] = {0, 0, 0};

@@ -50,8 +50,38 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
 ///   c = √(E / (ρ(1 − ν²))).
 ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt);
 
-/// Lanes of ShellUpdateBatch (elements per call).
+/// The 8-node hex: node signs (ξ, η, ζ), faces, and the hourglass base vectors
+/// Γ_α = (ηζ, ζξ, ξη, ξηζ) of Flanagan–Belytschko.
+inline constexpr double kXi[8] = {-1, 1, 1, -1, -1, 1, 1, -1};
+inline constexpr double kEta[8] = {-1, -1, 1, 1, -1, -1, 1, 1};
+inline constexpr double kZeta[8] = {-1, -1, -1, -1, 1, 1, 1, 1};
+inline constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+inline constexpr double kHexGamma[4][8] = {{1, 1, -1, -1, -1, -1, 1, 1},
+                                          {1, -1, -1, 1, -1, 1, 1, -1},
+                                          {1, -1, 1, -1, 1, -1, 1, -1},
+                                          {-1, 1, -1, 1, 1, -1, 1, -1}};
+
+/// Lanes of ShellUpdateBatch and HexUpdateBatch (elements per call).
 inline constexpr int kShellLanes = 8;
+
+/// The batched kernels are built for AVX-512, AVX2 and baseline x86-64; the loader picks one.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(UNDERRIDE_NO_CLONES)
+#define UNDERRIDE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define UNDERRIDE_SIMD_CLONES
+#endif
+
+/// Node permutations of the FB volume-gradient formula (row I: the rotation of the cube that
+/// takes node 0 to node I), as HexVolumeGradient uses them.
+const int (&HexNodePerms())[8][8];
+
+/// Whether a hex block's pass can use HexUpdateBatch (dt > 0, no back stress, no rate-dependent
+/// modulus).
+bool HexBatchable(const Block& b, double dt);
+
+/// HexUpdate for the kShellLanes consecutive hexes e0, e0 + 1, … of b with the same arithmetic
+/// lane by lane (hex_batch.cpp); false, with nothing changed, when one of them has V ≤ 0.
+bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1, double q2, ElemStatus* status);
 
 /// Whether a shell block's pass can use ShellUpdateBatch (dt > 0, no back stress, no
 /// rate-dependent modulus: the elastic trial is the same for every point then).

@@ -287,12 +287,6 @@ bool HasTriangle(const Index* cn) {
 
 }  // namespace
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(UNDERRIDE_NO_CLONES)
-#define UNDERRIDE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define UNDERRIDE_SIMD_CLONES
-#endif
-
 UNDERRIDE_SIMD_CLONES
 bool ShellStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double* dt) {
   const Index* cn = &b.conn[4 * e0];

@@ -907,7 +907,7 @@ double StableStepPass(const Engine& eng, double ms_target, double tssfac) {
     if (b.rigid) continue;
     const std::int64_t ne = static_cast<std::int64_t>(b.elem.size());
     const bool scalable = ms_target > 0.0 && !b.dt_elem.empty();
-    const bool batch = eng.batched_shells && b.kind == BlockKind::kShell;
+    const bool batch = eng.batched_kernels && b.kind == BlockKind::kShell;
     constexpr std::int64_t kChunk = 64;
     const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
     double bmin = 1e300, bkeep = 1e300, bms = 1e300;
@@ -968,7 +968,8 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
     std::int64_t bad = ne;
     int err = 0;
     const ElementCarry carry(eng, b);
-    const bool batch = eng.batched_shells && ShellBatchable(b, dt);
+    const bool batch_shell = eng.batched_kernels && ShellBatchable(b, dt);
+    const bool batch_hex = eng.batched_kernels && HexBatchable(b, dt);
     constexpr std::int64_t kChunk = ElementCarry::kChunk;
     static_assert(kChunk % kShellLanes == 0, "shell batches must not straddle chunks");
     const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
@@ -986,13 +987,16 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
         if (st.error != 0) bad = std::min(bad, e);
       };
       std::int64_t e = e0;
-      if (batch) {  // shells kShellLanes at a time (the same bits as one at a time)
+      if (batch_shell || batch_hex) {  // kShellLanes at a time (the same bits as one at a time)
         for (; e + kShellLanes <= e1; e += kShellLanes) {
           ElemStatus sb[kShellLanes];
-          if (ShellUpdateBatch(eng, b, static_cast<std::size_t>(e), dt, sb)) {
+          const std::size_t ue = static_cast<std::size_t>(e);
+          if (batch_shell ? ShellUpdateBatch(eng, b, ue, dt, sb) : HexUpdateBatch(eng, b, ue, dt, q1, q2, sb)) {
             for (int l = 0; l < kShellLanes; ++l) record(e + l, sb[l]);
           } else {
-            for (int l = 0; l < kShellLanes; ++l) record(e + l, ShellUpdate(eng, b, static_cast<std::size_t>(e + l), dt));
+            for (std::size_t l = 0; l < static_cast<std::size_t>(kShellLanes); ++l)
+              record(e + static_cast<std::int64_t>(l),
+                     batch_shell ? ShellUpdate(eng, b, ue + l, dt) : HexUpdate(eng, b, ue + l, dt, q1, q2));
           }
         }
       }
@@ -1563,7 +1567,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
   RunResult res;
   Engine eng;
   Setup(eng, m);
-  eng.batched_shells = o.batched_shells;
+  eng.batched_kernels = o.batched_kernels;
   eng.undo_precheck = o.step_rejection && o.step_rejection_precheck && CanPrecheck(eng);
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);

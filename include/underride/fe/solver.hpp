@@ -51,9 +51,10 @@ struct RunOptions {
   /// hexes (whose step includes the bulk viscosity of the pass) keep the element state at t_n in
   /// twin arrays. false: twins for every model (the same results; for comparisons).
   bool step_rejection_precheck{true};
-  /// Shells through the batched SIMD kernel (8 elements per call; the same results bit for bit
-  /// as the one-element kernel, which `false` selects: for comparisons and benchmarks).
-  bool batched_shells{true};
+  /// Shells and hexes through the batched SIMD kernels (8 elements per call; the same results
+  /// bit for bit as the one-element kernels, which `false` selects: for comparisons and
+  /// benchmarks).
+  bool batched_kernels{true};
   /// Called at every glstat sample with (time, cycle); may be empty. Must not throw.
   std::function<void(double, long)> on_sample{};
 };

@@ -1,5 +1,5 @@
-// Two ways to the same bits: the batched shell kernel (shell_batch.cpp) against the one-element
-// kernel, and step rejection decided before the pass against twin arrays — whole runs must be
+// Two ways to the same bits: the batched shell and hex kernels (shell_batch.cpp, hex_batch.cpp)
+// against the one-element kernels, and step rejection decided before the pass against twin arrays — whole runs must be
 // identical bit for bit (energies, histories, final positions, stresses, strains, thicknesses).
 #include <catch2/catch.hpp>
 
@@ -122,10 +122,47 @@ Model RejectionModel() {
   return m;
 }
 
+/// Two distorted bricks of hexes thrown at a fixed wall (compression: bulk viscosity and its
+/// share of the stable step): part 1 piecewise-linear plasticity with stiffness hourglass
+/// control (IHQ 4), 5 × 4 × 3 = 60 hexes (not a multiple of the 8 lanes); part 2 material 003
+/// with Cowper–Symonds, viscous hourglass control (IHQ 1), 3 × 3 × 3.
+Model HexBatchModel(bool mass_scaling) {
+  Model m;
+  const Index sec = mesh::AddSection(m, mesh::SolidSection());
+  const Index p1 = mesh::AddPart(m, sec, mesh::AddMaterial(m, mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9)),
+                                 mesh::AddHourglass(m, 4, 0.1));
+  Material pk = mesh::Bilinear(7850.0, 200e9, 0.3, 300e6, 2e9);
+  pk.type = MaterialType::kPlasticKinematic;
+  pk.beta = 1.0;
+  pk.cs_c = 40.0;
+  pk.cs_p = 5.0;
+  const Index p2 = mesh::AddPart(m, sec, mesh::AddMaterial(m, pk), mesh::AddHourglass(m, 1, 0.1));
+  mesh::AddHexBrick(m, p1, 5, 4, 3, 0.05, 0.04, 0.03, 0.001);
+  const Index b0 = mesh::AddHexBrick(m, p2, 3, 3, 3, 0.03, 0.03, 0.03, 0.001);
+  for (std::size_t i = static_cast<std::size_t>(b0); i < m.nodes.size(); ++i) m.nodes[i].x[1] += 0.06;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Node& nd : m.nodes)
+    for (double& xc : nd.x) xc += 0.0012 * u(rng);
+  mesh::AddFixedWall(m, {1.0, 0.0, 0.0}, {-0.001, 0.0, 0.0});
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    InitialVelocity v;
+    v.nodes = {static_cast<Index>(i)};
+    v.velocity = {-150.0 + 10.0 * u(rng), 10.0 * u(rng), 10.0 * u(rng)};
+    m.initial_velocities.push_back(v);
+  }
+  m.controls.end_time = 1.5e-4;
+  if (mass_scaling) m.controls.dt2ms = -1.0e-6;
+  m.output.glstat_dt = 1e-5;
+  m.output.nodout_dt = 1e-5;
+  m.output.history_nodes = {3, 50, 130};
+  return m;
+}
+
 RunResult RunIt(const Model& m, bool batched, int threads, bool precheck = true) {
   RunOptions o;
   o.step_rejection_precheck = precheck;
-  o.batched_shells = batched;
+  o.batched_kernels = batched;
   o.threads = threads;
   o.progress = 0;
   o.write_states = false;
@@ -156,6 +193,8 @@ void RequireSameRun(const RunResult& s, const RunResult& v) {
   RequireSameBits(s.final_state.shell_plastic_strain, v.final_state.shell_plastic_strain);
   RequireSameBits(s.final_state.shell_thickness, v.final_state.shell_thickness);
   RequireSameBits(s.final_state.beam_axial_force, v.final_state.beam_axial_force);
+  RequireSameBits(s.final_state.solid_stress, v.final_state.solid_stress);
+  RequireSameBits(s.final_state.solid_plastic_strain, v.final_state.solid_plastic_strain);
 }
 
 }  // namespace
@@ -197,6 +236,28 @@ TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, trian
       for (std::size_t k = s.final_state.shell_plastic_strain.size() - 16; k < s.final_state.shell_plastic_strain.size(); ++k)
         ep_003 = std::max(ep_003, s.final_state.shell_plastic_strain[k]);
       CHECK(ep_003 > 1e-4);
+      CHECK(s.summary.hourglass_energy_final > 0.0);
+      if (ms) CHECK(s.summary.added_mass > 0.0);
+      RequireSameRun(s, v);
+    }
+  }
+}
+
+TEST_CASE("batched hex kernel = one-element kernel bit for bit (plastic, compression, both hourglass forms)",
+          "[fe][unit]") {
+  for (const bool ms : {false, true}) {
+    const Model m = HexBatchModel(ms);
+    for (const int threads : {1, 2}) {
+      INFO("mass scaling " << ms << ", threads " << threads);
+      const RunResult s = RunIt(m, false, threads);
+      const RunResult v = RunIt(m, true, threads);
+      INFO(s.summary.message);
+      REQUIRE(s.summary.normal());
+      double ep1 = 0.0, ep2 = 0.0;  // both parts yield (the scalar update inside the batch)
+      for (std::size_t k = 0; k < 60; ++k) ep1 = std::max(ep1, s.final_state.solid_plastic_strain[k]);
+      for (std::size_t k = 60; k < 87; ++k) ep2 = std::max(ep2, s.final_state.solid_plastic_strain[k]);
+      CHECK(ep1 > 1e-3);
+      CHECK(ep2 > 1e-3);
       CHECK(s.summary.hourglass_energy_final > 0.0);
       if (ms) CHECK(s.summary.added_mass > 0.0);
       RequireSameRun(s, v);
