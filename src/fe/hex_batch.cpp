@@ -33,12 +33,9 @@ constexpr int W = kShellLanes;
   }
 }
 
-}  // namespace
-
-UNDERRIDE_SIMD_CLONES
-bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1, double q2, ElemStatus* status) {
-  const Index* cn = &b.conn[8 * e0];
-  alignas(64) double C[3][8][W], V[8][3][W];  // coordinates by component (for FbLanes), velocities
+/// Coordinates (by component, for FbLanes) and velocities of the batch's nodes.
+[[gnu::always_inline]] inline void GatherHex(const Engine& eng, const Index* cn, double (&C)[3][8][W],
+                                             double (&V)[8][3][W]) {
   for (int l = 0; l < W; ++l)
     for (int I = 0; I < 8; ++I) {
       const std::size_t n = 3 * static_cast<std::size_t>(cn[8 * l + I]);
@@ -47,9 +44,11 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
         V[I][i][l] = eng.v[n + static_cast<std::size_t>(i)];
       }
     }
-  // B̄ and V, FB closed form (HexVolumeGradient)
+}
+
+/// B̄ and V by the FB closed form (HexVolumeGradient); false when a lane has V ≤ 0.
+[[gnu::always_inline]] inline bool GradientLanes(const double (&C)[3][8][W], double (&B)[8][3][W], double (&vol)[W]) {
   const int(&perms)[8][8] = HexNodePerms();
-  alignas(64) double B[8][3][W], vol[W];
   for (int I = 0; I < 8; ++I) {
     FbLanes(C[1], C[2], perms[I], B[I][0]);
     FbLanes(C[2], C[0], perms[I], B[I][1]);
@@ -60,12 +59,64 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
     for (int l = 0; l < W; ++l) vol[l] += C[0][I][l] * B[I][0][l];
   bool ok = true;
   for (int l = 0; l < W; ++l) ok = ok && vol[l] > 0.0;
-  if (!ok) return false;  // HexUpdate reports it
+  if (!ok) return false;
   for (int l = 0; l < W; ++l) {
     const double inv = 1.0 / vol[l];
     for (int I = 0; I < 8; ++I)
       for (int i = 0; i < 3; ++i) B[I][i][l] *= inv;
   }
+  return true;
+}
+
+/// ℓ_e = V / largest face area (HexMaxFaceArea) and c of each lane.
+[[gnu::always_inline]] inline void LengthLanes(const Block& b, std::size_t e0, const double (&C)[3][8][W],
+                                               const double (&vol)[W], double (&le)[W], double (&c)[W]) {
+  alignas(64) double amax[W];
+  for (int l = 0; l < W; ++l) amax[l] = 0.0;
+  for (const auto& f : kFaces)
+    for (int l = 0; l < W; ++l) {
+      double d1[3], d2[3];
+      for (int i = 0; i < 3; ++i) {
+        d1[i] = C[i][f[2]][l] - C[i][f[0]][l];
+        d2[i] = C[i][f[3]][l] - C[i][f[1]][l];
+      }
+      const double cr0 = d1[1] * d2[2] - d1[2] * d2[1];
+      const double cr1 = d1[2] * d2[0] - d1[0] * d2[2];
+      const double cr2 = d1[0] * d2[1] - d1[1] * d2[0];
+      amax[l] = std::max(amax[l], 0.5 * std::sqrt(cr0 * cr0 + cr1 * cr1 + cr2 * cr2));
+    }
+  for (int l = 0; l < W; ++l) {
+    le[l] = vol[l] / amax[l];
+    const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e0 + static_cast<std::size_t>(l)];
+    c[l] = std::sqrt(b.mat.M() / (b.mat.rho * msf));
+  }
+}
+
+}  // namespace
+
+UNDERRIDE_SIMD_CLONES
+bool HexStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double q1, double q2, double* dt) {
+  alignas(64) double C[3][8][W], V[8][3][W], B[8][3][W], vol[W], Lii[3][W], le[W], c[W];
+  GatherHex(eng, &b.conn[8 * e0], C, V);
+  if (!GradientLanes(C, B, vol)) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l < W; ++l) Lii[i][l] = 0.0;
+  for (int I = 0; I < 8; ++I)
+    for (int i = 0; i < 3; ++i)
+      for (int l = 0; l < W; ++l) Lii[i][l] += V[I][i][l] * B[I][i][l];
+  LengthLanes(b, e0, C, vol, le, c);
+  for (int l = 0; l < W; ++l) {
+    double qf = 0.0;
+    dt[l] = HexStepOf(le[l], Lii[0][l] + Lii[1][l] + Lii[2][l], c[l], q1, q2, &qf);
+  }
+  return true;
+}
+
+UNDERRIDE_SIMD_CLONES
+bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1, double q2, ElemStatus* status) {
+  alignas(64) double C[3][8][W], V[8][3][W], B[8][3][W], vol[W];
+  GatherHex(eng, &b.conn[8 * e0], C, V);
+  if (!GradientLanes(C, B, vol)) return false;  // HexUpdate reports it
   // velocity gradient, rate of deformation and spin
   alignas(64) double L[3][3][W], D[6][W], W01[W], W12[W], W20[W];
   for (int i = 0; i < 3; ++i)
@@ -89,14 +140,12 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
   const MatParams& mp = b.mat;
   const bool plastic = mp.plastic();
   const double G = mp.G, lambda = mp.lambda;
-  alignas(64) double rho[W], c[W], s[6][W], sr[6][W], de[6][W], rate[W];
+  alignas(64) double rho[W], c[W], le[W], s[6][W], sr[6][W], de[6][W], rate[W];
   alignas(64) int full[W];
   PointState* pts = &b.pts[e0];
+  LengthLanes(b, e0, C, vol, le, c);
   for (int l = 0; l < W; ++l) {
-    const std::size_t e = e0 + static_cast<std::size_t>(l);
-    const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
-    rho[l] = mp.rho * b.vol[e] / vol[l];
-    c[l] = std::sqrt(mp.M() / (mp.rho * msf));
+    rho[l] = mp.rho * b.vol[e0 + static_cast<std::size_t>(l)] / vol[l];
     for (int j = 0; j < 6; ++j) s[j][l] = pts[l].s[j];
   }
   // Jaumann rotation σ += Δt (Wσ − σW)
@@ -150,25 +199,9 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
     }
   }
   // bulk viscosity
-  alignas(64) double dkk[W], amax[W], le[W], q[W];
+  alignas(64) double dkk[W], q[W];
   for (int l = 0; l < W; ++l) {
     dkk[l] = D[0][l] + D[1][l] + D[2][l];
-    amax[l] = 0.0;
-  }
-  for (const auto& f : kFaces)
-    for (int l = 0; l < W; ++l) {
-      double d1[3], d2[3];
-      for (int i = 0; i < 3; ++i) {
-        d1[i] = C[i][f[2]][l] - C[i][f[0]][l];
-        d2[i] = C[i][f[3]][l] - C[i][f[1]][l];
-      }
-      const double cr0 = d1[1] * d2[2] - d1[2] * d2[1];
-      const double cr1 = d1[2] * d2[0] - d1[0] * d2[2];
-      const double cr2 = d1[0] * d2[1] - d1[1] * d2[0];
-      amax[l] = std::max(amax[l], 0.5 * std::sqrt(cr0 * cr0 + cr1 * cr1 + cr2 * cr2));
-    }
-  for (int l = 0; l < W; ++l) {
-    le[l] = vol[l] / amax[l];
     const double qq = rho[l] * le[l] * (q1 * le[l] * dkk[l] * dkk[l] - q2 * c[l] * dkk[l]);
     q[l] = dkk[l] < 0.0 ? qq : 0.0;
   }
@@ -256,12 +289,7 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
     const std::size_t e = e0 + static_cast<std::size_t>(l);
     b.e_int[e] += dt * wn[l] - (b.e_hg[e] - hg_before[l]);
     status[l] = ElemStatus{};
-    double Qv = q2 * c[l];
-    if (dkk[l] < 0.0) {
-      status[l].q_fixed = q1 * le[l] * std::abs(dkk[l]);
-      Qv += status[l].q_fixed;
-    }
-    status[l].dt = le[l] / (Qv + std::sqrt(Qv * Qv + c[l] * c[l]));
+    status[l].dt = HexStepOf(le[l], dkk[l], c[l], q1, q2, &status[l].q_fixed);
     if (!std::isfinite(s[0][l] + s[1][l] + s[2][l] + F[0][0][l])) status[l].error = 2;
   }
   return true;

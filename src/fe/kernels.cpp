@@ -22,6 +22,31 @@ inline void GatherShellX(const Engine& eng, const Index* cn, double X[4][3]) {
     for (int i = 0; i < 3; ++i) X[I][i] = eng.x[3 * static_cast<std::size_t>(cn[I]) + static_cast<std::size_t>(i)];
 }
 
+inline void GatherHexXV(const Engine& eng, const Index* cn, double X[8][3], double V[8][3]) {
+  for (int I = 0; I < 8; ++I) {
+    const std::size_t n = static_cast<std::size_t>(cn[I]);
+    for (int i = 0; i < 3; ++i) {
+      X[I][i] = eng.x[3 * n + static_cast<std::size_t>(i)];
+      V[I][i] = eng.v[3 * n + static_cast<std::size_t>(i)];
+    }
+  }
+}
+
+/// The largest face area of a hex (½|d₁ × d₂| of each face's diagonals).
+inline double HexMaxFaceArea(const double X[8][3]) {
+  double amax = 0.0;
+  for (const auto& f : kFaces) {
+    double d1[3], d2[3], cr[3];
+    for (int i = 0; i < 3; ++i) {
+      d1[i] = X[f[2]][i] - X[f[0]][i];
+      d2[i] = X[f[3]][i] - X[f[1]][i];
+    }
+    Cross(d1, d2, cr);
+    amax = std::max(amax, 0.5 * Norm(cr));
+  }
+  return amax;
+}
+
 /// The shell's characteristic length ℓ_s = A / max side (quad), 2A / max side (triangle), with
 /// A = ½|r₃₁ × r₄₂| (the BT area ½((x₃−x₁)(y₄−y₂) − (x₄−x₂)(y₃−y₁)) in the co-rotational frame,
 /// e₃ ∥ r₃₁ × r₄₂, equals it: so the stable step needs no frame).
@@ -148,13 +173,7 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
   ElemStatus st;
   const Index* cn = &b.conn[8 * e];
   double X[8][3], V[8][3];
-  for (int I = 0; I < 8; ++I) {
-    const std::size_t n = static_cast<std::size_t>(cn[I]);
-    for (int i = 0; i < 3; ++i) {
-      X[I][i] = eng.x[3 * n + static_cast<std::size_t>(i)];
-      V[I][i] = eng.v[3 * n + static_cast<std::size_t>(i)];
-    }
-  }
+  GatherHexXV(eng, cn, X, V);
   // Exact B̄ and volume, Flanagan–Belytschko closed form: B̄_iI = (∂V/∂x_iI)/V.
   double B[8][3];
   const double vol = HexVolumeGradient(X, B);
@@ -201,17 +220,7 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
   }
   // bulk viscosity
   const double dkk = D[0] + D[1] + D[2];
-  double amax = 0.0;
-  for (const auto& f : kFaces) {
-    double d1[3], d2[3], cr[3];
-    for (int i = 0; i < 3; ++i) {
-      d1[i] = X[f[2]][i] - X[f[0]][i];
-      d2[i] = X[f[3]][i] - X[f[1]][i];
-    }
-    Cross(d1, d2, cr);
-    amax = std::max(amax, 0.5 * Norm(cr));
-  }
-  const double le = vol / amax;
+  const double le = vol / HexMaxFaceArea(X);
   double q = 0.0;
   if (dkk < 0.0) q = rho * le * (q1 * le * dkk * dkk - q2 * c * dkk);
   const double s[6] = {ps.s[0] - q, ps.s[1] - q, ps.s[2] - q, ps.s[3], ps.s[4], ps.s[5]};
@@ -279,14 +288,24 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
       out[6 * I + i] = F[I][i];
     }
   if (dt > 0.0) b.e_int[e] += dt * wn - (b.e_hg[e] - hg_before);
-  double Qv = q2 * c;
-  if (dkk < 0.0) {
-    st.q_fixed = q1 * le * std::abs(dkk);
-    Qv += st.q_fixed;
-  }
-  st.dt = le / (Qv + std::sqrt(Qv * Qv + c * c));
+  st.dt = HexStepOf(le, dkk, c, q1, q2, &st.q_fixed);
   if (!std::isfinite(ps.s[0] + ps.s[1] + ps.s[2] + F[0][0])) st.error = 2;
   return st;
+}
+
+double HexStableStep(const Engine& eng, const Block& b, std::size_t e, double q1, double q2) {
+  const Index* cn = &b.conn[8 * e];
+  double X[8][3], V[8][3], B[8][3];
+  GatherHexXV(eng, cn, X, V);
+  const double vol = HexVolumeGradient(X, B);
+  if (!(vol > 0.0)) return 1e300;  // the pass reports it
+  double Lii[3] = {0.0, 0.0, 0.0};  // the diagonal of HexUpdate's L, summed in its order
+  for (int I = 0; I < 8; ++I)
+    for (int i = 0; i < 3; ++i) Lii[i] += V[I][i] * B[I][i];
+  const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
+  const double c = std::sqrt(b.mat.M() / (b.mat.rho * msf));
+  double qf = 0.0;
+  return HexStepOf(vol / HexMaxFaceArea(X), Lii[0] + Lii[1] + Lii[2], c, q1, q2, &qf);
 }
 
 ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt) {

@@ -114,6 +114,22 @@ double ShellStableStep(const Engine& eng, const Block& b, std::size_t e);
 double BeamStableStep(const Engine& eng, const Block& b, std::size_t e);
 double BeamStableStepOfLength(const Block& b, std::size_t e, double length);
 double DiscreteStableStep(const Engine& eng, const Block& b, std::size_t e);
+/// The hex's: ℓ_e/(Q + √(Q² + c²)) with the bulk viscosity of ε̇_kk = Σ v_I·B̄_I (HexUpdate).
+double HexStableStep(const Engine& eng, const Block& b, std::size_t e, double q1, double q2);
+/// HexStableStep of the kShellLanes consecutive hexes e0, … (hex_batch.cpp); false, with
+/// nothing written, when one of them has V ≤ 0.
+bool HexStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double q1, double q2, double* dt);
+
+/// The hex's stable step from ℓ_e, ε̇_kk and c: Q = Q₂c (+ Q₁ℓ_e|ε̇_kk| in compression, returned
+/// in q_fixed: mass does not scale it), Δt = ℓ_e/(Q + √(Q² + c²)).
+inline double HexStepOf(double le, double dkk, double c, double q1, double q2, double* q_fixed) {
+  double Qv = q2 * c;
+  if (dkk < 0.0) {
+    *q_fixed = q1 * le * std::abs(dkk);
+    Qv += *q_fixed;
+  }
+  return le / (Qv + std::sqrt(Qv * Qv + c * c));
+}
 /// ShellStableStep of the kShellLanes consecutive elements e0, … (shell_batch.cpp); false,
 /// with nothing written, when one of them is a triangle or degenerate.
 bool ShellStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double* dt);

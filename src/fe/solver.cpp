@@ -885,10 +885,12 @@ class ElementCarry {
   int n_{0};
 };
 
-/// Whether step rejection can decide before the pass (Engine::undo_precheck): every deformable
-/// block's stable step follows from the coordinates and masses alone (shells, beams, discretes;
-/// a hex's includes the bulk viscosity of the pass's strain rate).
-bool CanPrecheck(const Engine& eng) {
+/// Whether step rejection can decide before the pass (Engine::undo_precheck): every element's
+/// stable step follows from the coordinates, velocities and masses alone, and StableStepPass
+/// predicts what mass scaling will leave — except for hexes under mass scaling every cycle
+/// (ScaleMasses' hex rule, through the bulk viscosity, is not emulated there: twins).
+bool CanPrecheck(const Engine& eng, bool ms_every_cycle) {
+  if (!ms_every_cycle) return true;
   for (const Block& b : eng.blocks)
     if (!b.rigid && b.kind == BlockKind::kHex) return false;
   return true;
@@ -898,7 +900,7 @@ bool CanPrecheck(const Engine& eng) {
 /// ScaleMasses applied as the step after the pass will apply it (ms_target > 0: mass scaling
 /// every cycle) — without changing any state. The same arithmetic as the pass's ElemStatus::dt
 /// (the *StableStep functions), so the decision is the one the pass would lead to.
-double StableStepPass(const Engine& eng, double ms_target, double tssfac) {
+double StableStepPass(const Engine& eng, double ms_target, double tssfac, double q1, double q2) {
   double dt_min = 1e300;   // every element
   double dt_keep = 1e300;  // elements that mass scaling leaves alone
   double dt_ms = 1e300;    // the scaled ones, at their new step
@@ -907,7 +909,8 @@ double StableStepPass(const Engine& eng, double ms_target, double tssfac) {
     if (b.rigid) continue;
     const std::int64_t ne = static_cast<std::int64_t>(b.elem.size());
     const bool scalable = ms_target > 0.0 && !b.dt_elem.empty();
-    const bool batch = eng.batched_kernels && b.kind == BlockKind::kShell;
+    const bool batch = eng.batched_kernels && (b.kind == BlockKind::kShell || b.kind == BlockKind::kHex);
+    const bool hex = b.kind == BlockKind::kHex;
     constexpr std::int64_t kChunk = 64;
     const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
     double bmin = 1e300, bkeep = 1e300, bms = 1e300;
@@ -918,16 +921,20 @@ double StableStepPass(const Engine& eng, double ms_target, double tssfac) {
       double dts[kChunk];
       std::int64_t e = e0;
       if (batch)
-        for (; e + kShellLanes <= e1; e += kShellLanes)
-          if (!ShellStableStepBatch(eng, b, static_cast<std::size_t>(e), &dts[e - e0]))
-            for (int l = 0; l < kShellLanes; ++l) dts[e - e0 + l] = ShellStableStep(eng, b, static_cast<std::size_t>(e + l));
+        for (; e + kShellLanes <= e1; e += kShellLanes) {
+          const std::size_t ue = static_cast<std::size_t>(e);
+          double* d = &dts[e - e0];
+          if (hex ? HexStableStepBatch(eng, b, ue, q1, q2, d) : ShellStableStepBatch(eng, b, ue, d)) continue;
+          for (std::size_t l = 0; l < static_cast<std::size_t>(kShellLanes); ++l)
+            d[l] = hex ? HexStableStep(eng, b, ue + l, q1, q2) : ShellStableStep(eng, b, ue + l);
+        }
       for (; e < e1; ++e) {
         const std::size_t ue = static_cast<std::size_t>(e);
         switch (b.kind) {
           case BlockKind::kShell: dts[e - e0] = ShellStableStep(eng, b, ue); break;
           case BlockKind::kBeam: dts[e - e0] = BeamStableStep(eng, b, ue); break;
           case BlockKind::kDiscrete: dts[e - e0] = DiscreteStableStep(eng, b, ue); break;
-          case BlockKind::kHex: dts[e - e0] = 0.0; break;  // not reached (CanPrecheck)
+          case BlockKind::kHex: dts[e - e0] = HexStableStep(eng, b, ue, q1, q2); break;
         }
       }
       for (std::int64_t k = 0; k < e1 - e0; ++k) {
@@ -1568,7 +1575,8 @@ RunResult Run(const Model& m, const RunOptions& o) {
   Engine eng;
   Setup(eng, m);
   eng.batched_kernels = o.batched_kernels;
-  eng.undo_precheck = o.step_rejection && o.step_rejection_precheck && CanPrecheck(eng);
+  eng.undo_precheck =
+      o.step_rejection && o.step_rejection_precheck && CanPrecheck(eng, m.controls.dt2ms != 0.0 && !m.controls.ms1st);
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
   res.summary.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
@@ -1904,7 +1912,8 @@ RunResult Run(const Model& m, const RunOptions& o) {
       // Step rejection decided before the pass where the stable steps need no pass
       // (undo_precheck): nothing but x and the snapshot's values changed yet.
       double dt_limit = 1e300;
-      if (undo && eng.undo_precheck) dt_limit = StableStepPass(eng, ms_every_cycle ? ms_target : 0.0, ct.tssfac);
+      if (undo && eng.undo_precheck)
+        dt_limit = StableStepPass(eng, ms_every_cycle ? ms_target : 0.0, ct.tssfac, m.controls.bulk_q1, m.controls.bulk_q2);
       if (!(undo && eng.undo_precheck && dt_limit < dt * (1.0 - 1e-12) && retries < 3)) {
         pr = ElementPass(eng, dt, undo && !eng.undo_precheck);
         if (ms_every_cycle && pr.error == 0) pr.dt_crit = ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit);

@@ -197,6 +197,23 @@ void RequireSameRun(const RunResult& s, const RunResult& v) {
   RequireSameBits(s.final_state.solid_plastic_strain, v.final_state.solid_plastic_strain);
 }
 
+/// Runs m with step rejection decided before the pass and with twin arrays, batched and not, on
+/// 1 and 2 threads: the twins must reject at least `min_rejected` steps, the pre-pass scheme
+/// exactly the same ones, with less memory and the same bits everywhere.
+void RequirePrecheckSameAsTwins(const Model& m, long min_rejected) {
+  for (const bool batched : {true, false})
+    for (const int threads : {1, 2}) {
+      INFO("batched " << batched << ", threads " << threads);
+      const RunResult twins = RunIt(m, batched, threads, false);
+      const RunResult pre = RunIt(m, batched, threads, true);
+      INFO(twins.summary.message);
+      REQUIRE(twins.summary.normal());
+      CHECK(twins.summary.steps_rejected >= min_rejected);
+      CHECK(pre.summary.bytes_state < twins.summary.bytes_state);  // no element twins
+      RequireSameRun(twins, pre);
+    }
+}
+
 }  // namespace
 
 TEST_CASE("step rejection decided before the pass = step rejection with twin arrays, bit for bit",
@@ -205,17 +222,22 @@ TEST_CASE("step rejection decided before the pass = step rejection with twin arr
   // so it must reject exactly the steps that the pass-then-undo scheme rejects, and leave
   // everything else the same: shells (batched and not), beams, a discrete spring.
   const Model m = RejectionModel();
-  for (const bool batched : {true, false})
-    for (const int threads : {1, 2}) {
-      INFO("batched " << batched << ", threads " << threads);
-      const RunResult twins = RunIt(m, batched, threads, false);
-      const RunResult pre = RunIt(m, batched, threads, true);
-      INFO(twins.summary.message);
-      REQUIRE(twins.summary.normal());
-      CHECK(twins.summary.steps_rejected >= 3);
-      CHECK(pre.summary.bytes_state < twins.summary.bytes_state);  // no element twins
-      RequireSameRun(twins, pre);
-    }
+  RequirePrecheckSameAsTwins(m, 3);
+}
+
+TEST_CASE("step rejection decided before the pass = with twin arrays, bit for bit: hexes", "[fe][unit]") {
+  // A 40 × 6 × 6 hex bar at 2000 m/s into a fixed wall: the bulk viscosity of the crushed end
+  // collapses its elements' limit within a step. The pre-pass computes the hexes' steps
+  // (HexStableStep, with the strain rate of v_{n+½}) as the pass will.
+  Model m;
+  const Index part = mesh::AddPart(m, mesh::AddSection(m, mesh::SolidSection()),
+                                   mesh::AddMaterial(m, mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9)));
+  mesh::AddHexBrick(m, part, 40, 6, 6, 0.2, 0.03, 0.03, 0.0005);
+  mesh::MoveAllNodes(m, {-2000.0, 0.0, 0.0});
+  mesh::AddFixedWall(m, {1.0, 0.0, 0.0});
+  m.controls.end_time = 1e-5;
+  m.output.glstat_dt = 5e-7;
+  RequirePrecheckSameAsTwins(m, 1);
 }
 
 TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, triangles, both hourglass forms)",

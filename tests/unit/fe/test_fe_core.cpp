@@ -520,9 +520,10 @@ TEST_CASE("step rejection retakes a step whose stable limit collapsed", "[fe][un
 
 TEST_CASE("rejected steps are undone exactly and alike for 1 and 2 threads (chunked parallel pass)", "[fe][unit]") {
   // The fast bar of the step-rejection test with 40 × 6 × 6 = 1440 hexes: above the parallel
-  // threshold, so the element pass runs in chunks on both threads, and rejected steps swap the
-  // element state, the force slots and x back from their twins. Any state an undo missed, or a
-  // chunk carried from the wrong buffer, would make the two runs differ (the element partition
+  // threshold, so the element pass runs in chunks on both threads. Rejected steps are decided
+  // before the pass (the default) or undone by swapping the element state, the force slots and x
+  // back from their twins (step_rejection_precheck = false). Any state an undo missed, or a chunk
+  // carried from the wrong buffer, would make the two runs differ (the element partition
   // between threads differs) or the energy balance fail.
   Model m = FastBarOnWall();
   m.solids.clear();
@@ -530,9 +531,12 @@ TEST_CASE("rejected steps are undone exactly and alike for 1 and 2 threads (chun
   mesh::AddHexBrick(m, 0, 40, 6, 6, 0.2, 0.03, 0.03);
   mesh::MoveAllNodes(m, {-2000.0, 0.0, 0.0});
   m.controls.end_time = 1e-5;
+  const bool precheck = GENERATE(true, false);
+  INFO("step_rejection_precheck " << precheck);
   RunOptions o1, o2;
   o1.threads = 1;
   o2.threads = 2;
+  o1.step_rejection_precheck = o2.step_rejection_precheck = precheck;
   const RunResult r1 = Run(m, o1), r2 = Run(m, o2);
   REQUIRE(r1.summary.normal());
   REQUIRE(r2.summary.normal());
