@@ -911,7 +911,7 @@ double StableStepPass(const Engine& eng, double ms_target, double tssfac, double
     const bool scalable = ms_target > 0.0 && !b.dt_elem.empty();
     const bool batch = eng.batched_kernels && (b.kind == BlockKind::kShell || b.kind == BlockKind::kHex);
     const bool hex = b.kind == BlockKind::kHex;
-    constexpr std::int64_t kChunk = 64;
+    constexpr std::int64_t kChunk = ElementCarry::kChunk;
     const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
     double bmin = 1e300, bkeep = 1e300, bms = 1e300;
     int scaled = 0;

@@ -46,10 +46,10 @@ struct RunOptions {
   /// taken, go back and retake it with TSSFAC × the new limit (see docs/fe.md for the measured
   /// overhead).
   bool step_rejection{true};
-  /// How: models without hexes decide from the elements' stable steps before the element pass
-  /// (their steps need only coordinates and masses), so nothing but x must be kept; models with
-  /// hexes (whose step includes the bulk viscosity of the pass) keep the element state at t_n in
-  /// twin arrays. false: twins for every model (the same results; for comparisons).
+  /// How: decide from the elements' stable steps before the element pass (they need only the
+  /// coordinates, velocities and masses), so that nothing but x must be kept; models with hexes
+  /// under mass scaling every cycle keep the element state at t_n in twin arrays instead.
+  /// false: twins for every model (the same results bit for bit; for comparisons).
   bool step_rejection_precheck{true};
   /// Shells and hexes through the batched SIMD kernels (8 elements per call; the same results
   /// bit for bit as the one-element kernels, which `false` selects: for comparisons and
