@@ -1,5 +1,5 @@
 /// @file hex_batch.cpp
-/// The one-point hex kernel of kernels.cpp (HexUpdate) for kShellLanes consecutive hexes at once,
+/// The one-point hex kernel of kernels.cpp (HexUpdate) for kBatchLanes consecutive hexes at once,
 /// written as shell_batch.cpp is: every quantity an array over the lanes, every statement a loop
 /// over them in HexUpdate's order of operations, built with -ffp-contract=off in AVX-512, AVX2
 /// and baseline clones, so that each lane does HexUpdate's IEEE operations and the results are
@@ -18,7 +18,7 @@ bool HexBatchable(const Block& b, double dt) {
 }
 
 namespace {
-constexpr int W = kShellLanes;
+constexpr int W = kBatchLanes;
 
 /// FbComponent of kernels.cpp on the lanes: one component of ∂V/∂x of the node that p maps from
 /// node 0, with y, z the two other coordinates.

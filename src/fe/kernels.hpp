@@ -62,7 +62,7 @@ inline constexpr double kHexGamma[4][8] = {{1, 1, -1, -1, -1, -1, 1, 1},
                                           {-1, 1, -1, 1, 1, -1, 1, -1}};
 
 /// Lanes of ShellUpdateBatch and HexUpdateBatch (elements per call).
-inline constexpr int kShellLanes = 8;
+inline constexpr int kBatchLanes = 8;
 
 /// The batched kernels are built for AVX-512, AVX2 and baseline x86-64; the loader picks one.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(UNDERRIDE_NO_CLONES)
@@ -79,7 +79,7 @@ const int (&HexNodePerms())[8][8];
 /// modulus).
 bool HexBatchable(const Block& b, double dt);
 
-/// HexUpdate for the kShellLanes consecutive hexes e0, e0 + 1, … of b with the same arithmetic
+/// HexUpdate for the kBatchLanes consecutive hexes e0, e0 + 1, … of b with the same arithmetic
 /// lane by lane (hex_batch.cpp); false, with nothing changed, when one of them has V ≤ 0.
 bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1, double q2, ElemStatus* status);
 
@@ -87,7 +87,7 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
 /// rate-dependent modulus: the elastic trial is the same for every point then).
 bool ShellBatchable(const Block& b, double dt);
 
-/// ShellUpdate for the kShellLanes consecutive elements e0, e0 + 1, … of b, with the same
+/// ShellUpdate for the kBatchLanes consecutive elements e0, e0 + 1, … of b, with the same
 /// arithmetic lane by lane (bit-identical results; shell_batch.cpp), on SIMD lanes. `status`
 /// receives each element's result. Returns false, having changed nothing, when one of them is a
 /// triangle or degenerate: the caller then runs ShellUpdate on each.
@@ -116,7 +116,7 @@ double BeamStableStepOfLength(const Block& b, std::size_t e, double length);
 double DiscreteStableStep(const Engine& eng, const Block& b, std::size_t e);
 /// The hex's: ℓ_e/(Q + √(Q² + c²)) with the bulk viscosity of ε̇_kk = Σ v_I·B̄_I (HexUpdate).
 double HexStableStep(const Engine& eng, const Block& b, std::size_t e, double q1, double q2);
-/// HexStableStep of the kShellLanes consecutive hexes e0, … (hex_batch.cpp); false, with
+/// HexStableStep of the kBatchLanes consecutive hexes e0, … (hex_batch.cpp); false, with
 /// nothing written, when one of them has V ≤ 0.
 bool HexStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double q1, double q2, double* dt);
 
@@ -130,7 +130,7 @@ inline double HexStepOf(double le, double dkk, double c, double q1, double q2, d
   }
   return le / (Qv + std::sqrt(Qv * Qv + c * c));
 }
-/// ShellStableStep of the kShellLanes consecutive elements e0, … (shell_batch.cpp); false,
+/// ShellStableStep of the kBatchLanes consecutive elements e0, … (shell_batch.cpp); false,
 /// with nothing written, when one of them is a triangle or degenerate.
 bool ShellStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, double* dt);
 

@@ -1,5 +1,5 @@
 /// @file shell_batch.cpp
-/// The Belytschko–Tsay shell kernel of kernels.cpp for kShellLanes consecutive quads at once.
+/// The Belytschko–Tsay shell kernel of kernels.cpp for kBatchLanes consecutive quads at once.
 ///
 /// Every quantity of ShellUpdate becomes an array over the lanes and every statement a loop over
 /// them, in the same order of operations, so each lane computes the same IEEE operations on the
@@ -26,7 +26,7 @@ bool ShellBatchable(const Block& b, double dt) {
 }
 
 namespace {
-constexpr int W = kShellLanes;
+constexpr int W = kBatchLanes;
 
 /// The co-rotational frame, local coordinates and area of a batch (ShellUpdate's arithmetic).
 struct BatchFrame {

@@ -921,11 +921,11 @@ double StableStepPass(const Engine& eng, double ms_target, double tssfac, double
       double dts[kChunk];
       std::int64_t e = e0;
       if (batch)
-        for (; e + kShellLanes <= e1; e += kShellLanes) {
+        for (; e + kBatchLanes <= e1; e += kBatchLanes) {
           const std::size_t ue = static_cast<std::size_t>(e);
           double* d = &dts[e - e0];
           if (hex ? HexStableStepBatch(eng, b, ue, q1, q2, d) : ShellStableStepBatch(eng, b, ue, d)) continue;
-          for (std::size_t l = 0; l < static_cast<std::size_t>(kShellLanes); ++l)
+          for (std::size_t l = 0; l < static_cast<std::size_t>(kBatchLanes); ++l)
             d[l] = hex ? HexStableStep(eng, b, ue + l, q1, q2) : ShellStableStep(eng, b, ue + l);
         }
       for (; e < e1; ++e) {
@@ -978,7 +978,7 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
     const bool batch_shell = eng.batched_kernels && ShellBatchable(b, dt);
     const bool batch_hex = eng.batched_kernels && HexBatchable(b, dt);
     constexpr std::int64_t kChunk = ElementCarry::kChunk;
-    static_assert(kChunk % kShellLanes == 0, "shell batches must not straddle chunks");
+    static_assert(kChunk % kBatchLanes == 0, "batches must not straddle chunks");
     const std::int64_t nchunks = (ne + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) reduction(min : dtmin, bad) if (ne > kMinParallel)
     for (std::int64_t c = 0; c < nchunks; ++c) {
@@ -994,14 +994,14 @@ PassResult ElementPass(Engine& eng, double dt, bool undoable = false) {
         if (st.error != 0) bad = std::min(bad, e);
       };
       std::int64_t e = e0;
-      if (batch_shell || batch_hex) {  // kShellLanes at a time (the same bits as one at a time)
-        for (; e + kShellLanes <= e1; e += kShellLanes) {
-          ElemStatus sb[kShellLanes];
+      if (batch_shell || batch_hex) {  // kBatchLanes at a time (the same bits as one at a time)
+        for (; e + kBatchLanes <= e1; e += kBatchLanes) {
+          ElemStatus sb[kBatchLanes];
           const std::size_t ue = static_cast<std::size_t>(e);
           if (batch_shell ? ShellUpdateBatch(eng, b, ue, dt, sb) : HexUpdateBatch(eng, b, ue, dt, q1, q2, sb)) {
-            for (int l = 0; l < kShellLanes; ++l) record(e + l, sb[l]);
+            for (int l = 0; l < kBatchLanes; ++l) record(e + l, sb[l]);
           } else {
-            for (std::size_t l = 0; l < static_cast<std::size_t>(kShellLanes); ++l)
+            for (std::size_t l = 0; l < static_cast<std::size_t>(kBatchLanes); ++l)
               record(e + static_cast<std::int64_t>(l),
                      batch_shell ? ShellUpdate(eng, b, ue + l, dt) : HexUpdate(eng, b, ue + l, dt, q1, q2));
           }
