@@ -8,7 +8,6 @@
 namespace underride::fe::detail {
 namespace {
 
-
 inline void Cross(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
   c[1] = a[2] * b[0] - a[0] * b[2];
@@ -108,7 +107,7 @@ const int (&HexNodePerms())[8][8] {
 }
 
 double HexVolumeGradient(const double X[8][3], double B[8][3]) {
-  static const HexPerms perms;
+  const int(&perms)[8][8] = HexNodePerms();
   double cx[8], cy[8], cz[8];
   for (int I = 0; I < 8; ++I) {
     cx[I] = X[I][0];
@@ -116,7 +115,7 @@ double HexVolumeGradient(const double X[8][3], double B[8][3]) {
     cz[I] = X[I][2];
   }
   for (int I = 0; I < 8; ++I) {
-    const int* p = perms.p[I];
+    const int* p = perms[I];
     B[I][0] = FbComponent(cy, cz, p);
     B[I][1] = FbComponent(cz, cx, p);
     B[I][2] = FbComponent(cx, cy, p);
