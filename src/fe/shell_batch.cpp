@@ -7,12 +7,13 @@
 /// no fused multiply-adds either way). The compiler turns the lane loops into SIMD instructions;
 /// the function is cloned for AVX-512, AVX2 and the baseline ISA and the loader picks the best
 /// the CPU has. The results are the scalar kernel's bit for bit, which the unit test
-/// "batched shell kernel = scalar kernel bit for bit" checks on distorted, plastic elements.
+/// "batched shell kernel = one-element kernel bit for bit" checks on distorted, plastic elements.
 ///
-/// What the batch does not do it hands back: a triangle or a degenerate element in the batch
-/// (ShellUpdateBatch returns false before it changes anything, and the caller runs ShellUpdate
-/// on each element), and a point that yields or may yield (the point's plane-stress return runs
-/// through the scalar UpdateStressPlane from its state at t_n, as ShellUpdate would run it).
+/// A point that yields or may yield takes the plane-stress return from its state at t_n: on the
+/// lanes (PlaneReturnBatch: UpdateStressPlane's own iterations, lane by lane) for the
+/// closed-form materials, else through the scalar UpdateStressPlane, as ShellUpdate would run
+/// it. A batch with a triangle or a degenerate element is handed back (ShellUpdateBatch returns
+/// false before it changes anything, and the caller runs ShellUpdate on each element).
 #include <algorithm>
 #include <cmath>
 
