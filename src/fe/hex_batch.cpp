@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "batch_lanes.hpp"
 #include "kernels.hpp"
 
 namespace underride::fe::detail {
@@ -150,41 +151,21 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
   }
   // Jaumann rotation σ += Δt (Wσ − σW)
   for (int l = 0; l < W; ++l) {
-    const double S[3][3] = {{s[0][l], s[3][l], s[5][l]}, {s[3][l], s[1][l], s[4][l]}, {s[5][l], s[4][l], s[2][l]}};
-    const double Wm[3][3] = {{0, W01[l], -W20[l]}, {-W01[l], 0, W12[l]}, {W20[l], -W12[l], 0}};
-    double R[3][3];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) {
-        double v = 0.0;
-        for (int k = 0; k < 3; ++k) v += Wm[i][k] * S[k][j] - S[i][k] * Wm[k][j];
-        R[i][j] = v;
-      }
-    sr[0][l] = s[0][l] + dt * R[0][0];
-    sr[1][l] = s[1][l] + dt * R[1][1];
-    sr[2][l] = s[2][l] + dt * R[2][2];
-    sr[3][l] = s[3][l] + dt * R[0][1];
-    sr[4][l] = s[4][l] + dt * R[1][2];
-    sr[5][l] = s[5][l] + dt * R[2][0];
+    double sl[6], rl[6];
+    for (int j = 0; j < 6; ++j) sl[j] = s[j][l];
+    JaumannRotated(sl, W01[l], W12[l], W20[l], dt, rl);
+    for (int j = 0; j < 6; ++j) sr[j][l] = rl[j];
   }
   // UpdateStress3D: the elastic trial, its certainly-elastic exit on the lanes
-  for (int l = 0; l < W; ++l) {
-    for (int j = 0; j < 6; ++j) de[j][l] = D[j][l] * dt;
-    const double tr = de[0][l] + de[1][l] + de[2][l];
-    const double dd = de[0][l] * de[0][l] + de[1][l] * de[1][l] + de[2][l] * de[2][l] +
-                      2.0 * (de[3][l] * de[3][l] + de[4][l] * de[4][l] + de[5][l] * de[5][l]);
-    rate[l] = std::sqrt(2.0 / 3.0 * dd) / dt;
-    const double lt = lambda * tr;
-    s[0][l] = sr[0][l] + (lt + 2.0 * G * de[0][l]);
-    s[1][l] = sr[1][l] + (lt + 2.0 * G * de[1][l]);
-    s[2][l] = sr[2][l] + (lt + 2.0 * G * de[2][l]);
-    s[3][l] = sr[3][l] + 2.0 * G * de[3][l];
-    s[4][l] = sr[4][l] + 2.0 * G * de[4][l];
-    s[5][l] = sr[5][l] + 2.0 * G * de[5][l];
-    const double mean = (s[0][l] + s[1][l] + s[2][l]) / 3.0;
-    const double xi0 = s[0][l] - mean, xi1 = s[1][l] - mean, xi2 = s[2][l] - mean;
-    const double j2x2 = xi0 * xi0 + xi1 * xi1 + xi2 * xi2 +
-                        2.0 * (s[3][l] * s[3][l] + s[4][l] * s[4][l] + s[5][l] * s[5][l]);
-    full[l] = plastic ? static_cast<int>(!(1.5 * j2x2 < mp.yield_floor_sq)) : 0;
+  for (int j = 0; j < 6; ++j)
+    for (int l = 0; l < W; ++l) de[j][l] = D[j][l] * dt;
+  lanes::ElasticTrial(sr, de, de[2], lambda, G, dt, s, rate);
+  if (plastic) {
+    alignas(64) double xi[6][W], j2x2[W];
+    lanes::Deviator(s, xi, j2x2);
+    for (int l = 0; l < W; ++l) full[l] = static_cast<int>(!(1.5 * j2x2[l] < mp.yield_floor_sq));
+  } else {
+    for (int l = 0; l < W; ++l) full[l] = 0;
   }
   for (int l = 0; l < W; ++l) {
     PointState& ps = pts[l];

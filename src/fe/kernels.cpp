@@ -16,6 +16,23 @@ inline void Cross(const double a[3], const double b[3], double c[3]) {
 inline double Dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 inline double Norm(const double a[3]) { return std::sqrt(Dot(a, a)); }
 
+/// A beam's stable step l / √(E/ρ) (BeamUpdate, BeamStableStep).
+inline double BeamStableStepOfLength(const Block& b, std::size_t e, double l) {
+  const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
+  return l / std::sqrt(b.mat.E / (b.mat.rho * msf));
+}
+
+/// r₃₁ × r₄₂ of a shell (unnormalised ê₃) and its length (= 2A).
+inline double ShellNormal(const double X[4][3], double e3[3]) {
+  double r31[3], r42[3];
+  for (int i = 0; i < 3; ++i) {
+    r31[i] = X[2][i] - X[0][i];
+    r42[i] = X[3][i] - X[1][i];
+  }
+  Cross(r31, r42, e3);
+  return Norm(e3);
+}
+
 inline void GatherShellX(const Engine& eng, const Index* cn, double X[4][3]) {
   for (int I = 0; I < 4; ++I)
     for (int i = 0; i < 3; ++i) X[I][i] = eng.x[3 * static_cast<std::size_t>(cn[I]) + static_cast<std::size_t>(i)];
@@ -198,22 +215,7 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
   const double c = std::sqrt(mp.M() / (rho0 * msf));
   const double sold[6] = {ps.s[0], ps.s[1], ps.s[2], ps.s[3], ps.s[4], ps.s[5]};
   if (dt > 0.0) {
-    // Jaumann rotation σ += Δt (Wσ − σW), W skew with W01 = W_xy, W12 = W_yz, W20 = W_zx.
-    const double S[3][3] = {{sold[0], sold[3], sold[5]}, {sold[3], sold[1], sold[4]}, {sold[5], sold[4], sold[2]}};
-    const double Wm[3][3] = {{0, W01, -W20}, {-W01, 0, W12}, {W20, -W12, 0}};
-    double R[3][3];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) {
-        double s = 0.0;
-        for (int k = 0; k < 3; ++k) s += Wm[i][k] * S[k][j] - S[i][k] * Wm[k][j];
-        R[i][j] = s;
-      }
-    ps.s[0] += dt * R[0][0];
-    ps.s[1] += dt * R[1][1];
-    ps.s[2] += dt * R[2][2];
-    ps.s[3] += dt * R[0][1];
-    ps.s[4] += dt * R[1][2];
-    ps.s[5] += dt * R[2][0];
+    JaumannRotated(sold, W01, W12, W20, dt, ps.s);
     const double de[6] = {D[0] * dt, D[1] * dt, D[2] * dt, D[3] * dt, D[4] * dt, D[5] * dt};
     UpdateStress3D(mp, ps, b.back.empty() ? nullptr : &b.back[6 * e], de, dt);
   }
@@ -320,14 +322,9 @@ ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
       Wg[I][i] = eng.w[3 * n + static_cast<std::size_t>(i)];
     }
   }
-  double r31[3], r42[3], r21[3], e1[3], e2[3], e3[3];
-  for (int i = 0; i < 3; ++i) {
-    r31[i] = X[2][i] - X[0][i];
-    r42[i] = X[3][i] - X[1][i];
-    r21[i] = X[1][i] - X[0][i];
-  }
-  Cross(r31, r42, e3);
-  const double n3 = Norm(e3);
+  double r21[3], e1[3], e2[3], e3[3];
+  for (int i = 0; i < 3; ++i) r21[i] = X[1][i] - X[0][i];
+  const double n3 = ShellNormal(X, e3);
   if (!(n3 > 0.0)) {
     st.error = std::isfinite(n3) ? 1 : 2;
     return st;
@@ -492,13 +489,8 @@ double ShellStableStep(const Engine& eng, const Block& b, std::size_t e) {
   const Index* cn = &b.conn[4 * e];
   double X[4][3];
   GatherShellX(eng, cn, X);
-  double r31[3], r42[3], e3[3];
-  for (int i = 0; i < 3; ++i) {
-    r31[i] = X[2][i] - X[0][i];
-    r42[i] = X[3][i] - X[1][i];
-  }
-  Cross(r31, r42, e3);
-  const double n3 = Norm(e3);
+  double e3[3];
+  const double n3 = ShellNormal(X, e3);
   if (!(n3 > 0.0)) return 1e300;  // the pass reports it
   const MatParams& mp = b.mat;
   const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
@@ -690,11 +682,6 @@ ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt) {
   return st;
 }
 
-double BeamStableStepOfLength(const Block& b, std::size_t e, double l) {
-  const double msf = b.mass_factor.empty() ? 1.0 : b.mass_factor[e];
-  return l / std::sqrt(b.mat.E / (b.mat.rho * msf));
-}
-
 double BeamStableStep(const Engine& eng, const Block& b, std::size_t e) {
   const std::size_t i1 = static_cast<std::size_t>(b.conn[2 * e]), i2 = static_cast<std::size_t>(b.conn[2 * e + 1]);
   double d[3];
@@ -706,14 +693,9 @@ double BeamStableStep(const Engine& eng, const Block& b, std::size_t e) {
 void ShellFrame(const Engine& eng, const Index* cn, double R[3][3]) {
   double X[4][3];
   GatherShellX(eng, cn, X);
-  double r31[3], r42[3], r21[3];
-  for (int i = 0; i < 3; ++i) {
-    r31[i] = X[2][i] - X[0][i];
-    r42[i] = X[3][i] - X[1][i];
-    r21[i] = X[1][i] - X[0][i];
-  }
-  Cross(r31, r42, R[2]);
-  const double n3 = Norm(R[2]);
+  double r21[3];
+  for (int i = 0; i < 3; ++i) r21[i] = X[1][i] - X[0][i];
+  const double n3 = ShellNormal(X, R[2]);
   for (double& c : R[2]) c /= n3;
   const double p = Dot(r21, R[2]);
   for (int i = 0; i < 3; ++i) R[0][i] = r21[i] - p * R[2][i];

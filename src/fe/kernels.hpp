@@ -50,6 +50,26 @@ ElemStatus HexUpdate(Engine& eng, Block& b, std::size_t e, double dt, double q1,
 ///   c = √(E / (ρ(1 − ν²))).
 ElemStatus ShellUpdate(Engine& eng, Block& b, std::size_t e, double dt);
 
+/// The Jaumann rotation of a stress (xx yy zz xy yz zx) over a step: σ + Δt (Wσ − σW) for the
+/// spin W with W01 = W_xy, W12 = W_yz, W20 = W_zx.
+inline void JaumannRotated(const double s[6], double w01, double w12, double w20, double dt, double out[6]) {
+  const double S[3][3] = {{s[0], s[3], s[5]}, {s[3], s[1], s[4]}, {s[5], s[4], s[2]}};
+  const double Wm[3][3] = {{0, w01, -w20}, {-w01, 0, w12}, {w20, -w12, 0}};
+  double R[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double v = 0.0;
+      for (int k = 0; k < 3; ++k) v += Wm[i][k] * S[k][j] - S[i][k] * Wm[k][j];
+      R[i][j] = v;
+    }
+  out[0] = s[0] + dt * R[0][0];
+  out[1] = s[1] + dt * R[1][1];
+  out[2] = s[2] + dt * R[2][2];
+  out[3] = s[3] + dt * R[0][1];
+  out[4] = s[4] + dt * R[1][2];
+  out[5] = s[5] + dt * R[2][0];
+}
+
 /// The 8-node hex: node signs (ξ, η, ζ), faces, and the hourglass base vectors
 /// Γ_α = (ηζ, ζξ, ξη, ξηζ) of Flanagan–Belytschko.
 inline constexpr double kXi[8] = {-1, 1, 1, -1, -1, 1, 1, -1};
@@ -112,7 +132,6 @@ ElemStatus BeamUpdate(Engine& eng, Block& b, std::size_t e, double dt);
 /// any element state. 1e300 where the element is degenerate (the pass reports it).
 double ShellStableStep(const Engine& eng, const Block& b, std::size_t e);
 double BeamStableStep(const Engine& eng, const Block& b, std::size_t e);
-double BeamStableStepOfLength(const Block& b, std::size_t e, double length);
 double DiscreteStableStep(const Engine& eng, const Block& b, std::size_t e);
 /// The hex's: ℓ_e/(Q + √(Q² + c²)) with the bulk viscosity of ε̇_kk = Σ v_I·B̄_I (HexUpdate).
 double HexStableStep(const Engine& eng, const Block& b, std::size_t e, double q1, double q2);

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "batch_lanes.hpp"
 #include "kernels.hpp"
 
 namespace underride::fe::detail {
@@ -180,29 +181,13 @@ bool ClosedFormReturn(const MatParams& p) {
   // (always_inline: a lambda is not cloned with its function, so an outlined one would run in
   // the baseline ISA)
   const auto eval = [&](const double (&x)[W]) __attribute__((always_inline)) {
+    alignas(64) double j2x2[W];
+    lanes::ElasticTrial(s0, de, x, lam, G, dt, cs, crate);
+    lanes::Deviator(cs, xi, j2x2);
+#pragma GCC unroll 1  // (a loop this short is otherwise unrolled whole before it can be vectorised)
     for (int l = 0; l < W; ++l) {
-      const double tr = de[0][l] + de[1][l] + x[l];
-      const double dd = de[0][l] * de[0][l] + de[1][l] * de[1][l] + x[l] * x[l] +
-                        2.0 * (de[3][l] * de[3][l] + de[4][l] * de[4][l] + de[5][l] * de[5][l]);
-      crate[l] = std::sqrt(2.0 / 3.0 * dd) / dt;
-      const double lt = lam * tr;
-      cs[0][l] = s0[0][l] + (lt + 2.0 * G * de[0][l]);
-      cs[1][l] = s0[1][l] + (lt + 2.0 * G * de[1][l]);
-      cs[2][l] = s0[2][l] + (lt + 2.0 * G * x[l]);
-      cs[3][l] = s0[3][l] + 2.0 * G * de[3][l];
-      cs[4][l] = s0[4][l] + 2.0 * G * de[4][l];
-      cs[5][l] = s0[5][l] + 2.0 * G * de[5][l];
-      const double mean = (cs[0][l] + cs[1][l] + cs[2][l]) / 3.0;
-      xi[0][l] = cs[0][l] - mean;
-      xi[1][l] = cs[1][l] - mean;
-      xi[2][l] = cs[2][l] - mean;
-      xi[3][l] = cs[3][l];
-      xi[4][l] = cs[4][l];
-      xi[5][l] = cs[5][l];
-      const double j2x2 = xi[0][l] * xi[0][l] + xi[1][l] * xi[1][l] + xi[2][l] * xi[2][l] +
-                          2.0 * (xi[3][l] * xi[3][l] + xi[4][l] * xi[4][l] + xi[5][l] * xi[5][l]);
-      q[l] = std::sqrt(1.5 * j2x2);
-      el[l] = static_cast<int>(1.5 * j2x2 < p.yield_floor_sq) | static_cast<int>(q[l] < p.yield_floor);
+      q[l] = std::sqrt(1.5 * j2x2[l]);
+      el[l] = static_cast<int>(1.5 * j2x2[l] < p.yield_floor_sq) | static_cast<int>(q[l] < p.yield_floor);
     }
     if (rate_curve) {  // 019 with LC1 alone: σ_y = LC1(ε̄̇) + E_p ε̄ᵖ, H = E_p
       EvalCurveLanes(*p.lc_yield_rate, crate, sy);
@@ -393,9 +378,10 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
     const std::size_t uk = static_cast<std::size_t>(k);
     alignas(64) double z[W], wz[W], de[6][W], s[6][W], rate[W];
     alignas(64) int full[W];
+    alignas(64) double sn[6][W];
     for (int l = 0; l < W; ++l) {
       const PointState& ps = pts[static_cast<std::size_t>(l * nip) + uk];
-      for (int j = 0; j < 6; ++j) s[j][l] = ps.s[j];
+      for (int j = 0; j < 6; ++j) sn[j][l] = ps.s[j];
     }
     for (int l = 0; l < W; ++l) {
       z[l] = 0.5 * t_n[l] * gz[uk];
@@ -405,30 +391,18 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
       de[3][l] = 0.5 * (dmxy2[l] + z[l] * kxy2[l]) * dt;
       de[4][l] = de_yz[l];
       de[5][l] = de_zx[l];
-      // UpdateStressPlane: the elastic guess of Δε_zz, then UpdateStress3D's elastic trial
-      de[2][l] = -(lam * (de[0][l] + de[1][l]) + s[2][l]) / M;
-      const double tr = de[0][l] + de[1][l] + de[2][l];
-      const double dd = de[0][l] * de[0][l] + de[1][l] * de[1][l] + de[2][l] * de[2][l] +
-                        2.0 * (de[3][l] * de[3][l] + de[4][l] * de[4][l] + de[5][l] * de[5][l]);
-      rate[l] = std::sqrt(2.0 / 3.0 * dd) / dt;
-      const double lt = lam * tr;
-      s[0][l] += lt + 2.0 * G * de[0][l];
-      s[1][l] += lt + 2.0 * G * de[1][l];
-      s[2][l] += lt + 2.0 * G * de[2][l];
-      s[3][l] += 2.0 * G * de[3][l];
-      s[4][l] += 2.0 * G * de[4][l];
-      s[5][l] += 2.0 * G * de[5][l];
+      de[2][l] = -(lam * (de[0][l] + de[1][l]) + sn[2][l]) / M;  // UpdateStressPlane's elastic guess
     }
+    lanes::ElasticTrial(sn, de, de[2], lam, G, dt, s, rate);
     if (plastic) {
+      // UpdateStress3D's certainly-elastic exit, then UpdateStressPlane's σ_zz test
+      alignas(64) double xi[6][W], j2x2[W];
+      lanes::Deviator(s, xi, j2x2);
+#pragma GCC unroll 1
       for (int l = 0; l < W; ++l) {
-        // UpdateStress3D's certainly-elastic exit, then UpdateStressPlane's σ_zz test
-        const double mean = (s[0][l] + s[1][l] + s[2][l]) / 3.0;
-        const double xi0 = s[0][l] - mean, xi1 = s[1][l] - mean, xi2 = s[2][l] - mean;
-        const double j2x2 = xi0 * xi0 + xi1 * xi1 + xi2 * xi2 +
-                            2.0 * (s[3][l] * s[3][l] + s[4][l] * s[4][l] + s[5][l] * s[5][l]);
         const double tol = 1e-9 * (std::abs(s[0][l]) + std::abs(s[1][l]) + std::abs(s[3][l]) + 1e-30);
         // (a NaN takes the scalar path, as in UpdateStress3D)
-        full[l] = static_cast<int>(!(1.5 * j2x2 < floor_sq)) | static_cast<int>(!(std::abs(s[2][l]) <= tol));
+        full[l] = static_cast<int>(!(1.5 * j2x2[l] < floor_sq)) | static_cast<int>(!(std::abs(s[2][l]) <= tol));
       }
     } else {
       for (int l = 0; l < W; ++l) full[l] = 0;

@@ -15,6 +15,36 @@ using namespace underride::fe;
 
 namespace {
 
+/// Material 003 steel with isotropic hardening (β = 1) and Cowper–Symonds C = 40/s, P = 5.
+Material Steel003(double yield, double tangent) {
+  Material m = mesh::Bilinear(7850.0, 200e9, 0.3, yield, tangent);
+  m.type = MaterialType::kPlasticKinematic;
+  m.beta = 1.0;
+  m.cs_c = 40.0;
+  m.cs_p = 5.0;
+  return m;
+}
+
+/// One initial velocity per node, v = f(x), in node order (f may draw random numbers).
+template <class F>
+void GiveEachNode(Model& m, F&& f) {
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    InitialVelocity v;
+    v.nodes = {static_cast<Index>(i)};
+    v.velocity = f(m.nodes[i].x);
+    m.initial_velocities.push_back(v);
+  }
+}
+
+/// End time, DT2MS (0: no mass scaling), glstat and nodout every `sample`, the history nodes.
+void SetRun(Model& m, double end_time, double dt2ms, double sample, std::vector<Index> history) {
+  m.controls.end_time = end_time;
+  m.controls.dt2ms = dt2ms;
+  m.output.glstat_dt = sample;
+  m.output.nodout_dt = sample;
+  m.output.history_nodes = std::move(history);
+}
+
 /// Three distorted, warped plates with every kind of element the batch sees and hands back:
 /// part 1 material 19 (Table 4.1 rate curve) with stiffness hourglass control (IHQ 4), 7 × 9
 /// elements (not a multiple of the 8 lanes), three of them triangles; part 2 piecewise-linear
@@ -29,12 +59,7 @@ Model BatchModel(bool mass_scaling) {
   const Index p1 = mesh::AddPart(m, sec, mesh::AddMaterial(m, mesh::Mat19Steel(lc)), mesh::AddHourglass(m, 4, 0.1));
   const Index p2 = mesh::AddPart(m, sec, mesh::AddMaterial(m, mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9)),
                                  mesh::AddHourglass(m, 1, 0.1));
-  Material pk = mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9);  // 003, isotropic, Cowper–Symonds
-  pk.type = MaterialType::kPlasticKinematic;
-  pk.beta = 1.0;
-  pk.cs_c = 40.0;
-  pk.cs_p = 5.0;
-  const Index p3 = mesh::AddPart(m, sec, mesh::AddMaterial(m, pk), mesh::AddHourglass(m, 4, 0.05));
+  const Index p3 = mesh::AddPart(m, sec, mesh::AddMaterial(m, Steel003(250e6, 1e9)), mesh::AddHourglass(m, 4, 0.05));
   const Index a0 = mesh::AddShellPlate(m, p1, 7, 9, 0.07, 0.09);
   const std::size_t nshell1 = m.shells.size();
   const Index b0 = mesh::AddShellPlate(m, p2, 5, 5, 0.05, 0.05);
@@ -61,18 +86,10 @@ Model BatchModel(bool mass_scaling) {
   add_edges(b0, 5, 5);
   add_edges(c0, 4, 4);
   m.spcs.push_back(edge);
-  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
-    InitialVelocity v;
-    v.nodes = {static_cast<Index>(i)};
-    const double x = m.nodes[i].x[0], y = m.nodes[i].x[1];
-    v.velocity = {2.0 * u(rng), 2.0 * u(rng), 60.0 * std::sin(40.0 * x) * std::sin(35.0 * y) + 5.0 * u(rng)};
-    m.initial_velocities.push_back(v);
-  }
-  m.controls.end_time = 4e-4;
-  if (mass_scaling) m.controls.dt2ms = -1.2e-6;
-  m.output.glstat_dt = 2e-5;
-  m.output.nodout_dt = 2e-5;
-  m.output.history_nodes = {5, 40, 95};
+  GiveEachNode(m, [&](const Vec3& x) {
+    return Vec3{2.0 * u(rng), 2.0 * u(rng), 60.0 * std::sin(40.0 * x[0]) * std::sin(35.0 * x[1]) + 5.0 * u(rng)};
+  });
+  SetRun(m, 4e-4, mass_scaling ? -1.2e-6 : 0.0, 2e-5, {5, 40, 95});
   return m;
 }
 
@@ -131,12 +148,7 @@ Model HexBatchModel(bool mass_scaling) {
   const Index sec = mesh::AddSection(m, mesh::SolidSection());
   const Index p1 = mesh::AddPart(m, sec, mesh::AddMaterial(m, mesh::Bilinear(7850.0, 200e9, 0.3, 250e6, 1e9)),
                                  mesh::AddHourglass(m, 4, 0.1));
-  Material pk = mesh::Bilinear(7850.0, 200e9, 0.3, 300e6, 2e9);
-  pk.type = MaterialType::kPlasticKinematic;
-  pk.beta = 1.0;
-  pk.cs_c = 40.0;
-  pk.cs_p = 5.0;
-  const Index p2 = mesh::AddPart(m, sec, mesh::AddMaterial(m, pk), mesh::AddHourglass(m, 1, 0.1));
+  const Index p2 = mesh::AddPart(m, sec, mesh::AddMaterial(m, Steel003(300e6, 2e9)), mesh::AddHourglass(m, 1, 0.1));
   mesh::AddHexBrick(m, p1, 5, 4, 3, 0.05, 0.04, 0.03, 0.001);
   const Index b0 = mesh::AddHexBrick(m, p2, 3, 3, 3, 0.03, 0.03, 0.03, 0.001);
   for (std::size_t i = static_cast<std::size_t>(b0); i < m.nodes.size(); ++i) m.nodes[i].x[1] += 0.06;
@@ -145,17 +157,8 @@ Model HexBatchModel(bool mass_scaling) {
   for (Node& nd : m.nodes)
     for (double& xc : nd.x) xc += 0.0012 * u(rng);
   mesh::AddFixedWall(m, {1.0, 0.0, 0.0}, {-0.001, 0.0, 0.0});
-  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
-    InitialVelocity v;
-    v.nodes = {static_cast<Index>(i)};
-    v.velocity = {-150.0 + 10.0 * u(rng), 10.0 * u(rng), 10.0 * u(rng)};
-    m.initial_velocities.push_back(v);
-  }
-  m.controls.end_time = 1.5e-4;
-  if (mass_scaling) m.controls.dt2ms = -1.0e-6;
-  m.output.glstat_dt = 1e-5;
-  m.output.nodout_dt = 1e-5;
-  m.output.history_nodes = {3, 50, 130};
+  GiveEachNode(m, [&](const Vec3&) { return Vec3{-150.0 + 10.0 * u(rng), 10.0 * u(rng), 10.0 * u(rng)}; });
+  SetRun(m, 1.5e-4, mass_scaling ? -1.0e-6 : 0.0, 1e-5, {3, 50, 130});
   return m;
 }
 
