@@ -1575,8 +1575,6 @@ RunResult Run(const Model& m, const RunOptions& o) {
   Engine eng;
   Setup(eng, m);
   eng.batched_kernels = o.batched_kernels;
-  eng.undo_precheck =
-      o.step_rejection && o.step_rejection_precheck && CanPrecheck(eng, m.controls.dt2ms != 0.0 && !m.controls.ms1st);
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
   res.summary.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
@@ -1625,6 +1623,7 @@ RunResult Run(const Model& m, const RunOptions& o) {
   // mass scaling (DT2MS < 0, ScaleMasses): at the first step, and after every pass unless MS1ST
   const double ms_target = ct.tssfac * std::abs(ct.dt2ms);
   const bool ms_every_cycle = ct.dt2ms != 0.0 && !ct.ms1st;
+  eng.undo_precheck = o.step_rejection && o.step_rejection_precheck && CanPrecheck(eng, ms_every_cycle);
   if (ct.dt2ms != 0.0 && pr.error == 0) {
     for (Block& b : eng.blocks) {
       if (b.kind == BlockKind::kDiscrete || b.rigid) continue;
@@ -1909,17 +1908,18 @@ RunResult Run(const Model& m, const RunOptions& o) {
       eng.w_ext += 0.5 * dt * ExternalPower(eng);
       eng.t += dt;
       ++eng.cycle;
-      // Step rejection decided before the pass where the stable steps need no pass
-      // (undo_precheck): nothing but x and the snapshot's values changed yet.
-      double dt_limit = 1e300;
-      if (undo && eng.undo_precheck)
-        dt_limit = StableStepPass(eng, ms_every_cycle ? ms_target : 0.0, ct.tssfac, m.controls.bulk_q1, m.controls.bulk_q2);
-      if (!(undo && eng.undo_precheck && dt_limit < dt * (1.0 - 1e-12) && retries < 3)) {
+      // The stable limit at t_{n+1}: from the pre-pass (undo_precheck, which implies undo:
+      // nothing but x and the snapshot's values has changed yet) or from the pass (twins).
+      const auto too_short = [&](double limit) { return undo && limit < dt * (1.0 - 1e-12) && retries < 3; };
+      double dt_limit = eng.undo_precheck ? StableStepPass(eng, ms_every_cycle ? ms_target : 0.0, ct.tssfac,
+                                                           m.controls.bulk_q1, m.controls.bulk_q2)
+                                          : 1e300;
+      if (!too_short(dt_limit)) {
         pr = ElementPass(eng, dt, undo && !eng.undo_precheck);
         if (ms_every_cycle && pr.error == 0) pr.dt_crit = ScaleMasses(eng, ms_target, ct.tssfac, pr.dt_crit);
-        if (!eng.undo_precheck) dt_limit = pr.error == 0 ? pr.dt_crit : 1e300;
+        if (!eng.undo_precheck && pr.error == 0) dt_limit = pr.dt_crit;
       }
-      if (undo && dt_limit < dt * (1.0 - 1e-12) && retries < 3) {
+      if (too_short(dt_limit)) {
         // The stable limit at the end of the step is below the step just taken: go back to
         // t_n and retake the step with Δt = TSSFAC·Δt_crit, re-centring v_{n+½} on it (a_n:
         // the accelerations and external forces are not updated before this check).
