@@ -6,7 +6,7 @@
 // element. Usage (see docs/fe.md):
 //   build/bin/fe_bench [max_elements=1000000] [element_cycles=2e7] [threads=1,2] [rej|norej][,scalar][,twins] [kinds=shell,shellp,hex]
 // (norej: RunOptions::step_rejection = false, to measure the cost of keeping the step undoable;
-// scalar: RunOptions::batched_kernels = false, the one-element shell kernel instead of the batched one;
+// scalar: RunOptions::batched_kernels = false, the one-element shell and hex kernels instead of the batched ones;
 // twins: RunOptions::step_rejection_precheck = false, twin arrays for step rejection in every model;
 // kinds: a comma list of shell, shellp, hex)
 // Prints one CSV line per run: kind,elements,threads,cycles,ns_per_element_cycle (wall clock),
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
         m = HexModel(n, 10);
       } else {
         const int n = static_cast<int>(std::lround(std::sqrt(target)));
-        m = ShellModel(n, std::string(kind).rfind("shellp", 0) == 0);
+        m = ShellModel(n, name == "shellp");
       }
       const double ne = static_cast<double>(m.num_elements());
       for (int threads : {1, 2}) {
