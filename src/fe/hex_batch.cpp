@@ -145,15 +145,10 @@ bool HexUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, double q1,
   alignas(64) int full[W];
   PointState* pts = &b.pts[e0];
   LengthLanes(b, e0, C, vol, le, c);
-  for (int l = 0; l < W; ++l) {
-    rho[l] = mp.rho * b.vol[e0 + static_cast<std::size_t>(l)] / vol[l];
-    for (int j = 0; j < 6; ++j) s[j][l] = pts[l].s[j];
-  }
-  // Jaumann rotation σ += Δt (Wσ − σW)
-  for (int l = 0; l < W; ++l) {
-    double sl[6], rl[6];
-    for (int j = 0; j < 6; ++j) sl[j] = s[j][l];
-    JaumannRotated(sl, W01[l], W12[l], W20[l], dt, rl);
+  for (int l = 0; l < W; ++l) rho[l] = mp.rho * b.vol[e0 + static_cast<std::size_t>(l)] / vol[l];
+  for (int l = 0; l < W; ++l) {  // the Jaumann rotation σ + Δt (Wσ − σW) of the state at t_n
+    double rl[6];
+    JaumannRotated(pts[l].s, W01[l], W12[l], W20[l], dt, rl);
     for (int j = 0; j < 6; ++j) sr[j][l] = rl[j];
   }
   // UpdateStress3D: the elastic trial, its certainly-elastic exit on the lanes
