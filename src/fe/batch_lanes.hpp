@@ -4,12 +4,24 @@
 /// (shell_batch.cpp, hex_batch.cpp): the same IEEE operations per lane as the scalar function,
 /// always inlined so that each target clone of a batched kernel compiles them for its ISA.
 #include <cmath>
+#include <vector>
 
 #include "kernels.hpp"
 
 namespace underride::fe::detail::lanes {
 
 constexpr int W = kBatchLanes;
+
+/// a[3n + i] of the N nodes n of each lane's element (cn: N node indices per element, the
+/// lanes' elements one after another) as out[I][i][lane].
+template <int N>
+[[gnu::always_inline]] inline void GatherNodal(const std::vector<double>& a, const Index* cn, double (&out)[N][3][W]) {
+  for (int l = 0; l < W; ++l)
+    for (int I = 0; I < N; ++I) {
+      const std::size_t n = 3 * static_cast<std::size_t>(cn[N * l + I]);
+      for (int i = 0; i < 3; ++i) out[I][i][l] = a[n + static_cast<std::size_t>(i)];
+    }
+}
 
 /// UpdateStress3D's elastic trial from sn: s = sn + λ tr(Δε) I + 2G Δε (tensor shears) and the
 /// step's total effective strain rate √(⅔ Δε:Δε)/Δt, with Δε_zz = ezz (apart from de[2], so that

@@ -34,17 +34,15 @@ constexpr int W = kBatchLanes;
   }
 }
 
-/// Coordinates (by component, for FbLanes) and velocities of the batch's nodes.
+/// Coordinates (by component, as FbLanes takes them) and velocities of the batch's nodes.
 [[gnu::always_inline]] inline void GatherHex(const Engine& eng, const Index* cn, double (&C)[3][8][W],
                                              double (&V)[8][3][W]) {
-  for (int l = 0; l < W; ++l)
-    for (int I = 0; I < 8; ++I) {
-      const std::size_t n = 3 * static_cast<std::size_t>(cn[8 * l + I]);
-      for (int i = 0; i < 3; ++i) {
-        C[i][I][l] = eng.x[n + static_cast<std::size_t>(i)];
-        V[I][i][l] = eng.v[n + static_cast<std::size_t>(i)];
-      }
-    }
+  alignas(64) double X[8][3][W];
+  lanes::GatherNodal(eng.x, cn, X);
+  for (int i = 0; i < 3; ++i)
+    for (int I = 0; I < 8; ++I)
+      for (int l = 0; l < W; ++l) C[i][I][l] = X[I][i][l];
+  lanes::GatherNodal(eng.v, cn, V);
 }
 
 /// B̄ and V by the FB closed form (HexVolumeGradient); false when a lane has V ≤ 0.

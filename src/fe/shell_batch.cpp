@@ -36,14 +36,6 @@ struct BatchFrame {
   alignas(64) double e1[3][W], e2[3][W], e3[3][W], n3[W], xl[4][W], yl[4][W], A[W];
 };
 
-[[gnu::always_inline]] inline void GatherX(const Engine& eng, const Index* cn, double (&X)[4][3][W]) {
-  for (int l = 0; l < W; ++l)
-    for (int I = 0; I < 4; ++I) {
-      const std::size_t n = 3 * static_cast<std::size_t>(cn[4 * l + I]);
-      for (int i = 0; i < 3; ++i) X[I][i][l] = eng.x[n + static_cast<std::size_t>(i)];
-    }
-}
-
 /// r₃₁ × r₄₂ and its length n₃ (= 2A).
 [[gnu::always_inline]] inline void NormalOf(const double (&X)[4][3][W], double (&e3)[3][W], double (&n3)[W]) {
   alignas(64) double r31[3][W], r42[3][W];
@@ -67,7 +59,7 @@ struct BatchFrame {
   auto& e2 = g.e2;
   auto& e3 = g.e3;
   const auto& n3 = g.n3;
-  GatherX(eng, cn, X);
+  lanes::GatherNodal(eng.x, cn, X);
   NormalOf(X, e3, g.n3);
   alignas(64) double r21[3][W], n1[W], pr[W];
   for (int i = 0; i < 3; ++i)
@@ -278,7 +270,7 @@ bool ShellStableStepBatch(const Engine& eng, const Block& b, std::size_t e0, dou
   const Index* cn = &b.conn[4 * e0];
   if (HasTriangle(cn)) return false;
   alignas(64) double X[4][3][W], e3[3][W], n3[W], c[W];
-  GatherX(eng, cn, X);
+  lanes::GatherNodal(eng.x, cn, X);
   NormalOf(X, e3, n3);
   bool ok = true;
   for (int l = 0; l < W; ++l) ok = ok && n3[l] > 0.0;
@@ -311,14 +303,8 @@ bool ShellUpdateBatch(Engine& eng, Block& b, std::size_t e0, double dt, ElemStat
   const auto& yl = g.yl;
   const auto& A = g.A;
   alignas(64) double V[4][3][W], Wg[4][3][W];
-  for (int l = 0; l < W; ++l)
-    for (int I = 0; I < 4; ++I) {
-      const std::size_t n = 3 * static_cast<std::size_t>(cn[4 * l + I]);
-      for (int i = 0; i < 3; ++i) {
-        V[I][i][l] = eng.v[n + static_cast<std::size_t>(i)];
-        Wg[I][i][l] = eng.w[n + static_cast<std::size_t>(i)];
-      }
-    }
+  lanes::GatherNodal(eng.v, cn, V);
+  lanes::GatherNodal(eng.w, cn, Wg);
   alignas(64) double vl[4][3][W], wl[4][3][W], B1[4][W], B2[4][W];
   for (int I = 0; I < 4; ++I)
     for (int l = 0; l < W; ++l) {

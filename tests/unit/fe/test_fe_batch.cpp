@@ -217,6 +217,25 @@ void RequirePrecheckSameAsTwins(const Model& m, long min_rejected) {
     }
 }
 
+/// For mass scaling off and on, on 1 and 2 threads: runs make(mass_scaling) through the
+/// one-element and the batched kernels, lets check(mass_scaling, one-element run) assert what
+/// the run must exercise, and requires the same bits everywhere.
+template <class Make, class Check>
+void RequireBatchedSameAsOneElement(Make make, Check check) {
+  for (const bool ms : {false, true}) {
+    const Model m = make(ms);
+    for (const int threads : {1, 2}) {
+      INFO("mass scaling " << ms << ", threads " << threads);
+      const RunResult s = RunIt(m, false, threads);
+      const RunResult v = RunIt(m, true, threads);
+      INFO(s.summary.message);
+      REQUIRE(s.summary.normal());
+      check(ms, s);
+      RequireSameRun(s, v);
+    }
+  }
+}
+
 }  // namespace
 
 TEST_CASE("step rejection decided before the pass = step rejection with twin arrays, bit for bit",
@@ -244,48 +263,31 @@ TEST_CASE("step rejection decided before the pass = with twin arrays, bit for bi
 }
 
 TEST_CASE("batched shell kernel = one-element kernel bit for bit (plastic, triangles, both hourglass forms)",
-          "[fe][unit]") {
-  for (const bool ms : {false, true}) {
-    const Model m = BatchModel(ms);
-    for (const int threads : {1, 2}) {
-      INFO("mass scaling " << ms << ", threads " << threads);
-      const RunResult s = RunIt(m, false, threads);
-      const RunResult v = RunIt(m, true, threads);
-      REQUIRE(s.summary.normal());
-      // the run must exercise the hand-back paths: points that yield (scalar return inside the
-      // batch), hourglass energy of both parts, mass added (ms)
-      double ep_max = 0.0;
-      for (const double ep : s.final_state.shell_plastic_strain) ep_max = std::max(ep_max, ep);
-      CHECK(ep_max > 1e-3);
-      double ep_003 = 0.0;  // part 3: the last 16 shells
-      for (std::size_t k = s.final_state.shell_plastic_strain.size() - 16; k < s.final_state.shell_plastic_strain.size(); ++k)
-        ep_003 = std::max(ep_003, s.final_state.shell_plastic_strain[k]);
-      CHECK(ep_003 > 1e-4);
-      CHECK(s.summary.hourglass_energy_final > 0.0);
-      if (ms) CHECK(s.summary.added_mass > 0.0);
-      RequireSameRun(s, v);
-    }
-  }
+        "[fe][unit]") {
+  RequireBatchedSameAsOneElement(BatchModel, [](bool ms, const RunResult& s) {
+    // the run must exercise the hand-back paths: points that yield (scalar return inside the
+    // batch), hourglass energy of both parts, mass added (ms)
+    double ep_max = 0.0;
+    for (const double ep : s.final_state.shell_plastic_strain) ep_max = std::max(ep_max, ep);
+    CHECK(ep_max > 1e-3);
+    double ep_003 = 0.0;  // part 3: the last 16 shells
+    for (std::size_t k = s.final_state.shell_plastic_strain.size() - 16; k < s.final_state.shell_plastic_strain.size(); ++k)
+      ep_003 = std::max(ep_003, s.final_state.shell_plastic_strain[k]);
+    CHECK(ep_003 > 1e-4);
+    CHECK(s.summary.hourglass_energy_final > 0.0);
+    if (ms) CHECK(s.summary.added_mass > 0.0);
+  });
 }
 
 TEST_CASE("batched hex kernel = one-element kernel bit for bit (plastic, compression, both hourglass forms)",
-          "[fe][unit]") {
-  for (const bool ms : {false, true}) {
-    const Model m = HexBatchModel(ms);
-    for (const int threads : {1, 2}) {
-      INFO("mass scaling " << ms << ", threads " << threads);
-      const RunResult s = RunIt(m, false, threads);
-      const RunResult v = RunIt(m, true, threads);
-      INFO(s.summary.message);
-      REQUIRE(s.summary.normal());
-      double ep1 = 0.0, ep2 = 0.0;  // both parts yield (the scalar update inside the batch)
-      for (std::size_t k = 0; k < 60; ++k) ep1 = std::max(ep1, s.final_state.solid_plastic_strain[k]);
-      for (std::size_t k = 60; k < 87; ++k) ep2 = std::max(ep2, s.final_state.solid_plastic_strain[k]);
-      CHECK(ep1 > 1e-3);
-      CHECK(ep2 > 1e-3);
-      CHECK(s.summary.hourglass_energy_final > 0.0);
-      if (ms) CHECK(s.summary.added_mass > 0.0);
-      RequireSameRun(s, v);
-    }
-  }
+        "[fe][unit]") {
+  RequireBatchedSameAsOneElement(HexBatchModel, [](bool ms, const RunResult& s) {
+    double ep1 = 0.0, ep2 = 0.0;  // both parts yield (the scalar update inside the batch)
+    for (std::size_t k = 0; k < 60; ++k) ep1 = std::max(ep1, s.final_state.solid_plastic_strain[k]);
+    for (std::size_t k = 60; k < 87; ++k) ep2 = std::max(ep2, s.final_state.solid_plastic_strain[k]);
+    CHECK(ep1 > 1e-3);
+    CHECK(ep2 > 1e-3);
+    CHECK(s.summary.hourglass_energy_final > 0.0);
+    if (ms) CHECK(s.summary.added_mass > 0.0);
+  });
 }
